@@ -169,7 +169,15 @@ def test_ctrl_c_stops_every_node(ros_processes, tmp_path):
 @pytest.mark.ros
 def test_the_t1_motion_of_a_bag_drives_the_network_to_the_recorded_outputs(ros_processes,
                                                                            tmp_path):
-    """Replay the reference bag's T1 motion through the generator: same outputs, recorded."""
+    """Replay the reference bag's T1 motion through the generator: same outputs, recorded.
+
+    The shipped bag was computed on another machine, and results can differ between CPUs in
+    their last bits (numba compiles for the host CPU; glibc picks its sin/cos/exp variant by
+    CPU features, an FMA one where the CPU has FMA). Seen: 1.2e-11 relative, 8e-16 absolute,
+    on an AMD EPYC against the bag.
+    Within 1e-9 of each signal's peak passes that and fails any change of model or input;
+    network == offline bit for bit on one machine is test_network's.
+    """
     import numpy as np
 
     from enm2d_ros.bags.convert import read_series
@@ -191,5 +199,7 @@ def test_the_t1_motion_of_a_bag_drives_the_network_to_the_recorded_outputs(ros_p
         assert np.array_equal(recorded.t_s, replayed.t_s), topic
         for name, values in vars(recorded).items():
             if isinstance(values, np.ndarray) and values.dtype.kind == 'f':
-                np.testing.assert_array_equal(getattr(replayed, name), values,
-                                              err_msg=f'{topic} {name}')
+                # per column: each channel against its own peak
+                scale = np.max(np.abs(values), axis=0, keepdims=True)
+                excess = np.abs(getattr(replayed, name) - values) - 1e-9 * scale
+                assert not (excess > 0.0).any(), f'{topic} {name}: differs from the bag'

@@ -1,11 +1,14 @@
-"""The force-element seam: the layout table, and outputs bit-identical to the core before it.
+"""The force-element seam: the layout table, and outputs equal to the core before it.
 
 test/data/core_seam_reference.npz holds simulate / simulate_many / Stepper outputs of V1 and
 V5B (rad and deg; one case with preload and a head wrench) computed by the core *before* it
 was split into force elements (tools/make_seam_reference.py, commit caca7d1). Without a
-restraint every value must be the same bit for bit on this machine, which also keeps the
-shipped reference bag valid. (A different libm could change the last bits; the comparison
-is exact on purpose: the refactoring promised no change at all.)
+restraint every value must be the same to rounding: within 1e-12 of each channel's peak.
+On the machine that made the reference the values were equal bit for bit; on another CPU
+they differ in their last bits (numba compiles for the host CPU and glibc picks its
+sin/cos/exp by CPU features; seen on an AMD EPYC: 3.7e-14 of a channel's peak at most), so
+an exact comparison would test the CPU, not the code. A change of the model, of the
+equations or of the integration moves the outputs by far more than 1e-12.
 """
 
 import os
@@ -35,6 +38,22 @@ BATCH_CHANNELS = ('head_angle_rad', 'oc_x_m', 'oc_z_m')
 def reference():
     with np.load(REFERENCE) as data:
         return {key: data[key] for key in data.files}
+
+
+REFERENCE_RTOL = 1e-12
+"""Largest difference from the reference, as a fraction of each channel's peak."""
+
+
+def _assert_as_reference(actual, expected, what):
+    """Equal to rounding: within REFERENCE_RTOL of each channel's peak (last axis)."""
+    assert actual.shape == expected.shape, what
+    axes = tuple(range(expected.ndim - 1))
+    scale = np.max(np.abs(expected), axis=axes, keepdims=True)
+    excess = np.abs(actual - expected) - REFERENCE_RTOL * scale
+    assert not (excess > 0.0).any(), (
+        f'{what}: {np.count_nonzero(excess > 0.0)} values differ from the reference by more '
+        f'than {REFERENCE_RTOL:g} of their channel\'s peak, first at index '
+        f'{np.unravel_index(np.argmax(excess > 0.0), excess.shape)}')
 
 
 def _old_columns(reference):
@@ -70,20 +89,20 @@ def test_layout_has_no_overlap_and_fills_the_arrays():
 
 
 @pytest.mark.parametrize('name, unit, preload, wrench', CASES)
-def test_outputs_bit_identical_to_the_core_before_the_seam(reference, name, unit, preload,
-                                                           wrench):
+def test_outputs_equal_the_core_before_the_seam_to_rounding(reference, name, unit, preload,
+                                                             wrench):
     mdl = load_model(os.path.join(MODELS, f'{name}.yaml'), spring_angle_unit=unit,
                      preload=preload)
     key = f'{name}_{unit}' + ('_preload_wrench' if preload else '')
     cols = _old_columns(reference)
     res = simulate(mdl, LAB, T_END_S, DT_OUT_S, head_wrench=wrench)
-    np.testing.assert_array_equal(res.data[:, cols], reference[f'{key}/simulate'])
+    _assert_as_reference(res.data[:, cols], reference[f'{key}/simulate'], 'simulate')
     assert not res['contact_active'].any() and not res['contact_fn_n'].any()
     batch = simulate_many([mdl, mdl.with_values({'C_C0/C1': 2.5})], LAB, T_END_S, DT_OUT_S,
                           dt_s=1e-3, channels=BATCH_CHANNELS, head_wrench=wrench)
-    np.testing.assert_array_equal(batch.data, reference[f'{key}/batch_kinematic'])
+    _assert_as_reference(batch.data, reference[f'{key}/batch_kinematic'], 'batch kinematic')
     loads = simulate_many([mdl], LAB, T_END_S, DT_OUT_S, dt_s=2e-3, head_wrench=wrench)
-    np.testing.assert_array_equal(loads.data[:, :, cols], reference[f'{key}/batch_all'])
+    _assert_as_reference(loads.data[:, :, cols], reference[f'{key}/batch_all'], 'batch all')
     stepper = Stepper(mdl, dt_max_s=0.25e-3)
     s = res.input_samples
     w = res.input_wrench
@@ -91,4 +110,4 @@ def test_outputs_bit_identical_to_the_core_before_the_seam(reference, name, unit
     for k in range(1, res.input_t_s.shape[0]):
         rows.append(stepper.advance(res.input_t_s[k], s[k, :3], s[k, 3:6], s[k, 6:],
                                     w[k - 1]))
-    np.testing.assert_array_equal(np.array(rows)[:, cols], reference[f'{key}/stepper'])
+    _assert_as_reference(np.array(rows)[:, cols], reference[f'{key}/stepper'], 'Stepper')
