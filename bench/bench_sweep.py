@@ -13,7 +13,15 @@
    peak resident memory of the driver plus the workers (psutil, sampled every 0.2 s). The
    100k-run figure is extrapolated linearly from the largest size measured, and says so.
 
-Run: NUMBA_CACHE_DIR=build/numba_cache PYTHONPATH=. python bench/bench_sweep.py
+3. ``--active``: instead, active restraint against passive runs, in this process on one
+   numba thread (what one worker does): ``runner.chunk_rows`` over the same runs of
+   config/studies/active_restraint_seat.yaml (its base; 18 backsets, 200 ms at 0.1 ms
+   output) with and without the study's ``active_restraint``, on the rigid ride and with
+   the study's seat model; CPU per run and runs/s per core. The active runs are closed
+   loops stepped sample by sample in Python (core.loop.simulate_closed_loop), the passive
+   ones one simulate_many call per chunk.
+
+Run: NUMBA_CACHE_DIR=build/numba_cache PYTHONPATH=. python bench/bench_sweep.py [--active]
 """
 
 import argparse
@@ -56,7 +64,7 @@ def raw_throughput(study):
     design = make_design(study)
     cases = [resolve_case(study.base, {k: design.columns[k][i] for k in study.factor_keys})
              for i in range(design.n_runs)]
-    motion = cases[0].motion()
+    motion = cases[0].motion(study.duration_s)
     models = [c.model for c in cases]
     simulate_many(models[:2], motion, study.duration_s, study.output_s, dt_s=study.dt_s,
                   channels=CRITERIA_CHANNELS)                      # load the kernels
@@ -119,6 +127,59 @@ def dask_run(client, study, folder):
     return summary, memory.peak_bytes
 
 
+ACTIVE_STUDY_FILE = os.path.join(HERE, '..', 'config', 'studies', 'active_restraint_seat.yaml')
+
+
+BACKSETS = {'restraint.backset_mm': {'min': 30, 'max': 90, 'points': 18}}
+SEATS = {'seat.seat.foam.force_at_10mm_n': {'min': 250, 'max': 1000, 'points': 18}}
+ACTIVE_VARIANTS = (('rigid ride', False, BACKSETS), ('seat model', True, BACKSETS),
+                   ('seat model, a new seat every run', True, SEATS))
+"""(label, with the seat, factors): 18 runs each; the law's timing does not change a run's
+cost, so the active and passive variants run the same factors."""
+
+
+def active_variant(active, seat, factors):
+    """Return the active restraint study's base, with or without its law and seat."""
+    with open(ACTIVE_STUDY_FILE, encoding='utf-8') as stream:
+        raw = yaml.safe_load(stream)
+    raw['factors'] = factors
+    if not active:
+        del raw['active_restraint']
+    if not seat:
+        del raw['seat']
+    return parse_study(raw, path=ACTIVE_STUDY_FILE, text=yaml.safe_dump(raw))
+
+
+def active_vs_passive(repeats):
+    """Print runs/s per core of active and passive runs (ACTIVE_VARIANTS)."""
+    import numba
+
+    numba.set_num_threads(1)
+    for label, seat, factors in ACTIVE_VARIANTS:
+        rates = {}
+        for active in (False, True):
+            study = active_variant(active, seat, factors)
+            design = make_design(study)
+            context = SweepContext.from_study(study)
+            values = design.rows(0, design.n_runs)
+            chunk_rows(context, [0], design.rows(0, 1))          # load the kernels
+            best = None
+            for _ in range(repeats):
+                start = time.process_time()
+                rows = chunk_rows(context, range(design.n_runs), values)
+                cpu_s = time.process_time() - start
+                best = cpu_s if best is None else min(best, cpu_s)
+            assert all(r['ok'] for r in rows)
+            rates[active] = design.n_runs / best
+            print(f'{"active " if active else "passive"} restraint, {label}: '
+                  f'{design.n_runs} runs, {best / design.n_runs * 1e3:.1f} ms CPU per run = '
+                  f'{rates[active]:.1f} runs/s per core (best of {repeats}; simulate + '
+                  'criteria + rows)')
+        print(f'  active / passive throughput: {rates[True] / rates[False]:.3f} '
+              f'(1 / {rates[False] / rates[True]:.1f}); load average '
+              f'{os.getloadavg()[0]:.1f}')
+
+
 def main():
     """Run the benchmark and print its figures."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -127,7 +188,13 @@ def main():
     parser.add_argument('--sizes', default='512,2048', help='study sizes for wall/memory')
     parser.add_argument('--workers', type=int, default=os.cpu_count() or 1)
     parser.add_argument('--repeats', type=int, default=2)
+    parser.add_argument('--active', action='store_true',
+                        help='only: active restraint against passive runs, in process')
     args = parser.parse_args()
+    if args.active:
+        print(f'machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}')
+        active_vs_passive(max(args.repeats, 1))
+        return 0
     from distributed import Client
 
     cores = os.cpu_count()

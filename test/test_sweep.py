@@ -133,16 +133,16 @@ def test_every_run_is_one_row_and_equals_simulate_plus_criteria(finished):
         values = {key: row[key] for key in study.factor_keys}
         case = resolve_case(study.base, values)
         if row['ok']:
-            result = simulate(case.model, case.motion(), study.duration_s, study.output_s,
-                              dt_s=study.dt_s)
+            result = simulate(case.model, case.motion(study.duration_s), study.duration_s,
+                              study.output_s, dt_s=study.dt_s)
             expected = evaluate_criteria(CriteriaInput.from_result(result),
                                          study.criteria).to_dict()
             assert {k: row[k] for k in expected} == expected     # exact, not approximate
             assert row['failure_reason'] is None
         else:
             with pytest.raises(SimulationError) as error:
-                simulate(case.model, case.motion(), study.duration_s, study.output_s,
-                         dt_s=study.dt_s)
+                simulate(case.model, case.motion(study.duration_s), study.duration_s,
+                         study.output_s, dt_s=study.dt_s)
             assert row['failure_reason'] == f'simulation failed: {error.value}'
             assert 'rotated past options.joint_limit_rad' in row['failure_reason']
             assert row['failure_time_s'] == pytest.approx(error.value.time_s, abs=1e-12)
@@ -194,7 +194,7 @@ def test_restraint_study_rows_equal_simulate_and_carry_the_contact(client, tmp_p
     restraint = restraint.with_values({'k_npm': row['restraint.k_npm']})
     model = study.base.model.with_restraint(restraint)
     case = resolve_case(study.base, {key: row[key] for key in study.factor_keys})
-    result = simulate(model, case.motion(), study.duration_s, study.output_s,
+    result = simulate(model, case.motion(study.duration_s), study.duration_s, study.output_s,
                       dt_s=study.dt_s)
     start_s, _last_s = contact_interval(result)
     window = head_restraint_contact(result.t_s, result['contact_active'])
@@ -264,8 +264,8 @@ def test_a_killed_worker_loses_no_row(client, tmp_path):
 @pytest.mark.parametrize('changes, key, why', [
     ({'factors': {'model.B9_C7/T1': {'min': 1, 'max': 2}}}, 'factors.model.B9_C7/T1',
      'not a design variable'),
-    ({'factors': {'seat.backset_mm': {'min': 1, 'max': 2}}}, 'factors.seat.backset_mm',
-     "unknown factor group 'seat'"),
+    ({'factors': {'sled.backset_mm': {'min': 1, 'max': 2}}}, 'factors.sled.backset_mm',
+     "unknown factor group 'sled'"),
     ({'factors': {'pulse.delta_v_kmh': {'min': 12, 'max': 12}}}, 'factors.pulse.delta_v_kmh',
      'empty range'),
     ({'factors': {'pulse.delta_v_kmh': {'levels': []}}}, 'factors.pulse.delta_v_kmh.levels',

@@ -236,6 +236,16 @@ def sample_table(samples):
                                                   axis=1))
 
 
+def output_samples(t1_motion, t_end_s, dt_out_s):
+    """Return ``t1_motion`` sampled at the output times of :func:`simulate` (T1Samples).
+
+    The times ``0, dt_out_s, ..., t_end_s`` (``t_end_s`` always the last), the table
+    :func:`simulate_closed_loop` steps over when a sample stream at ``1 / dt_out_s`` drives
+    the loop (a design sweep's active-restraint runs, sweep/runner.py).
+    """
+    return _t1_input.as_motion(t1_motion).sample(_t1_input.output_times(t_end_s, dt_out_s))
+
+
 def simulate_closed_loop(model, samples, controller, *, dt_max_s=None):
     """Simulate ``model`` driven by T1 samples with a controller in the loop.
 

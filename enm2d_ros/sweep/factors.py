@@ -5,48 +5,88 @@ A study factor is ``GROUP.NAME`` (``pulse.peak_g``, ``model.B2_C7/T1``,
 ``check(name, base)`` (refuse a name this base cannot vary, with a message naming it) and
 ``apply(case, values)`` (return the case with those factors set); :func:`register` adds
 it. A run's :class:`Case` starts from the study's base and passes through every group in
-registration order, so a new group (an active restraint's, a seat's) is one class plus
-one ``register`` call.
+registration order, so a new group is one class plus one ``register`` call (as the
+active restraint's and the seat's below are).
 
 ``restraint.KEY`` names a key of the restraint file (``backset_mm``, ``height_mm``,
 ``k_npm``... in the file's units, core/restraint.py): ``Restraint.with_values`` sets it and
 validates it like the file, and the case's model is ``base_model.with_restraint(...)``.
+
+``active_restraint.KEY`` names a key of the active head restraint file (``delay_ms``,
+``travel_ms``, ``stroke_forward_mm``..., ``profile`` as levels; core/active_restraint.py):
+the file's mapping with the key set goes through ``active_restraint_from_dict`` again, so a
+value is checked exactly as in the file. ``seat.PATH`` names a numeric field of the seat
+file by the dotted path the seat loader names in its messages (``torso.mass_kg``,
+``seat.foam.force_at_10mm_n``, ``torso.ramping.stiffness_npm``; core/seat/config.py); the
+file's mapping with the field set goes through ``seat_from_dict`` again. Both groups keep
+the file's parsed mapping in the case (``active_restraint_file``, ``seat_file``) so that a
+value the study does not vary is the file's, bit for bit.
 """
 
+import copy
 import dataclasses
+import numbers
 
+from enm2d_ros.core.active_restraint import active_restraint_from_dict
 from enm2d_ros.core.errors import Enm2dError, ParameterError
 from enm2d_ros.core.parameters import Model, ModelOptions
 from enm2d_ros.core.pulses import make_pulse
+from enm2d_ros.core.seat import SeatT1Motion, seat_from_dict
 from enm2d_ros.core.t1_motion import SeatRideMotion
 
 
 @dataclasses.dataclass(frozen=True)
 class Case:
-    """What one run simulates: a model, a pulse spec and (when given) a head restraint.
+    """What one run simulates: a model, a pulse spec and what the study adds to them.
+
+    A head restraint, an active head restraint law moving it, a seat model giving T1's
+    motion: each None when the study has none.
 
     Attributes
     ----------
     model : Model
         The model, with the restraint attached when there is one.
     pulse_spec : dict
-        Pulse spec (docs/pulses.md) of the sled pulse T1 rides on.
+        Pulse spec (docs/pulses.md) of the sled pulse.
     restraint : object or None
         The restraint before it is attached (its ``with_values`` is what restraint factors
         change); None without a restraint.
+    active_restraint : ActiveRestraintParams or None
+        The law of an active head restraint (core/active_restraint.py) moving ``restraint``
+        in a closed loop; None for a fixed restraint.
+    active_restraint_file : dict or None
+        The active restraint file's mapping (file units) the law was built from.
+    seat : SeatConfig or None
+        The seat model T1 moves with (core/seat/); None: T1 rides the seat rigidly.
+    seat_file : dict or None
+        The seat file's mapping the seat was built from.
     """
 
     model: Model
     pulse_spec: dict
     restraint: object = None
+    active_restraint: object = None
+    active_restraint_file: dict = None
+    seat: object = None
+    seat_file: dict = None
 
     def motion_key(self):
-        """Return a hashable key equal for equal pulses (one motion object per key)."""
-        return tuple(sorted((k, str(v)) for k, v in self.pulse_spec.items()))
+        """Return a hashable key equal for equal T1 motions (one motion object per key).
 
-    def motion(self):
-        """Return the T1 motion of this case (T1 rides the seat, as ``enm2d simulate``)."""
-        return SeatRideMotion(make_pulse(self.pulse_spec))
+        Equal pulse specs and equal seats (SeatConfig compares by value).
+        """
+        return (tuple(sorted((k, str(v)) for k, v in self.pulse_spec.items())), self.seat)
+
+    def motion(self, t_end_s):
+        """Return the T1 motion of this case up to ``t_end_s``, as ``enm2d simulate``.
+
+        Without a seat T1 rides the seat (``SeatRideMotion``); with one it is the seat
+        model's T1 (``SeatT1Motion``, what ``enm2d simulate --t1-model`` uses).
+        """
+        pulse = make_pulse(self.pulse_spec)
+        if self.seat is None:
+            return SeatRideMotion(pulse)
+        return SeatT1Motion(self.seat, pulse, t_end_s)
 
 
 class PulseFactors:
@@ -98,6 +138,14 @@ class ModelFactors:
         return case if model is case.model else dataclasses.replace(case, model=model)
 
 
+def _need_study_key(value, what, key, folder):
+    """Refuse a group's factor when the base case lacks ``what`` (the study key ``key``)."""
+    if value is None:
+        noun = what.split(' ', 1)[1]
+        raise ParameterError(f'{noun} factors need {what}: give the study key "{key}" '
+                             f'({what} file or a name in config/{folder})')
+
+
 class RestraintFactors:
     """``restraint.KEY``: a key of the restraint file (``backset_mm``, ``height_mm``...)."""
 
@@ -105,10 +153,7 @@ class RestraintFactors:
 
     def check(self, name, base, value):
         """Refuse a restraint factor without a study restraint, or a key or value it refuses."""
-        if base.restraint is None:
-            raise ParameterError('restraint factors need a restraint: give the study key '
-                                 '"restraint" (a restraint file or a name in '
-                                 'config/restraints)')
+        _need_study_key(base.restraint, 'a restraint', 'restraint', 'restraints')
         if name in _TEXT_KEYS:
             raise ParameterError(f'{name!r} is not a number a study can vary')
         base.restraint.with_values({name: value})
@@ -125,6 +170,92 @@ class RestraintFactors:
 _TEXT_KEYS = ('name', 'source', 'law', 'attachment', 'sources')
 """Restraint file keys that are not numbers (a study varies numbers only)."""
 
+ACTIVE_RESTRAINT_KEYS = ('trigger_accel_mps2', 'hold_ms', 'delay_ms', 'travel_ms',
+                         'stroke_forward_mm', 'stroke_up_mm', 'rotation_deg', 'profile')
+"""Keys of an active restraint file a study can vary (``profile``: levels of its names)."""
+
+
+class ActiveRestraintFactors:
+    """``active_restraint.KEY``: a key of the active restraint file (``delay_ms``...)."""
+
+    name = 'active_restraint'
+
+    def check(self, name, base, value):
+        """Refuse without a study active restraint, an unknown key or a refused value."""
+        _need_study_key(base.active_restraint, 'an active restraint', 'active_restraint',
+                        'active_restraints')
+        if name not in ACTIVE_RESTRAINT_KEYS:
+            raise ParameterError(f'unknown key {name!r} of an active restraint (a study '
+                                 f'varies {", ".join(ACTIVE_RESTRAINT_KEYS)})')
+        self.apply(base, {name: value})
+
+    def apply(self, case, values):
+        """Return ``case`` with the law's file keys ``values`` set (checked like the file)."""
+        if not values:
+            return case
+        raw = dict(case.active_restraint_file, **values)
+        law = active_restraint_from_dict(raw, f'active restraint {case.active_restraint.name!r}')
+        return dataclasses.replace(case, active_restraint=law, active_restraint_file=raw)
+
+
+_SEAT_TEXT_SECTIONS = ('sources', 'illustrative')
+
+
+def seat_numeric_fields(raw, path=''):
+    """Return the dotted paths of the numeric fields of a seat file's mapping, file order.
+
+    A pair (``[x, z]``) and a text are not numeric fields; ``sources`` and ``illustrative``
+    are not searched.
+    """
+    fields = []
+    for key, value in raw.items():
+        where = f'{path}.{key}' if path else str(key)
+        if not path and key in _SEAT_TEXT_SECTIONS:
+            continue
+        if isinstance(value, dict):
+            fields.extend(seat_numeric_fields(value, where))
+        elif isinstance(value, numbers.Real) and not isinstance(value, bool):
+            fields.append(where)
+    return fields
+
+
+def with_seat_values(seat_file, values, where):
+    """Return ``seat_file`` (a seat file's mapping) with dotted-path ``values`` set (a copy).
+
+    Raises ParameterError naming a path that is not a numeric field of the file.
+    """
+    raw = copy.deepcopy(seat_file)
+    for path, value in values.items():
+        fields = seat_numeric_fields(seat_file)
+        if path not in fields:
+            raise ParameterError(f'{where}: {path!r} is not a numeric field of the seat file '
+                                 f'(fields: {", ".join(fields)})')
+        *sections, key = path.split('.')
+        target = raw
+        for section in sections:
+            target = target[section]
+        target[key] = value
+    return raw
+
+
+class SeatFactors:
+    """``seat.PATH``: a numeric field of the seat file (``torso.mass_kg``...)."""
+
+    name = 'seat'
+
+    def check(self, name, base, value):
+        """Refuse without a study seat, a path naming no numeric field or a refused value."""
+        _need_study_key(base.seat, 'a seat', 'seat', 'seats')
+        self.apply(base, {name: value})
+
+    def apply(self, case, values):
+        """Return ``case`` with the seat fields ``values`` set (checked like the file)."""
+        if not values:
+            return case
+        raw = with_seat_values(case.seat_file, values, case.seat.path)
+        return dataclasses.replace(case, seat=seat_from_dict(raw, case.seat.path),
+                                   seat_file=raw)
+
 FACTOR_GROUPS = {}
 """Group name -> group object, in the order cases pass through them."""
 
@@ -137,6 +268,8 @@ def register(group):
 register(PulseFactors())
 register(ModelFactors())
 register(RestraintFactors())
+register(ActiveRestraintFactors())
+register(SeatFactors())
 
 
 def split_key(key):

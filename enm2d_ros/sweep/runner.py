@@ -8,6 +8,15 @@ with the NIC window ended at the run's end of head-restraint contact when there 
 the seat tests do): ``simulate_many`` runs the same compiled function per model, and the
 criteria see the same channels (tested).
 
+A run with an active head restraint (study key ``active_restraint``) is a closed loop: its
+T1 motion sampled at the output times (``loop.output_samples``) goes through
+``loop.simulate_closed_loop(model, samples, ActiveHeadRestraint(law))``, the function the
+ROS closed loop equals bit for bit, sample by sample in Python (a Stepper), then the same
+:func:`evaluate_channels`. Those runs cost ~26 us per sample (about 4x a passive run's
+share of the chunk's compiled ``simulate_many`` call; docs/sweep.md "Active head
+restraint"). A run with a seat model (study key ``seat``) takes the seat model's T1 motion
+(``SeatT1Motion``), built once per distinct pulse and seat of a chunk.
+
 A run that cannot be built (a pulse or parameter value its class refuses), that blows up
 (``simulate_many(on_failure='nan')`` status) or whose criteria cannot be evaluated is a row
 with ``ok`` false and ``failure_reason``; the other runs of its chunk are unaffected.
@@ -19,9 +28,11 @@ from dataclasses import replace
 import numpy as np
 import pyarrow as pa
 
+from enm2d_ros.core.active_restraint import ActiveHeadRestraint
 from enm2d_ros.core.criteria import CriteriaInput, evaluate_criteria, head_restraint_contact
 from enm2d_ros.core.criteria.inputs import OPTIONAL_COLUMNS, REQUIRED_COLUMNS
 from enm2d_ros.core.errors import Enm2dError
+from enm2d_ros.core.loop import output_samples, simulate_closed_loop
 from enm2d_ros.core.outputs import CHANNEL_INDEX
 from enm2d_ros.core.simulate import simulate_many
 from enm2d_ros.sweep.factors import resolve_case
@@ -91,6 +102,24 @@ def simulate_cases(cases, motions, context):
             for j in range(len(cases))]
 
 
+def simulate_closed_loop_case(case, motion, context):
+    """Simulate a case with an active head restraint in the loop; return its RunOutput.
+
+    ``simulate_closed_loop(case.model, output_samples(motion, ...),
+    ActiveHeadRestraint(case.active_restraint))``: the loop steps from output sample to
+    output sample, the law called at each (core/loop.py), its rows the output rows.
+    """
+    try:
+        samples = output_samples(motion, context.duration_s, context.output_s)
+        result = simulate_closed_loop(case.model, samples,
+                                      ActiveHeadRestraint(case.active_restraint),
+                                      dt_max_s=context.dt_s).result
+    except Enm2dError as error:
+        return RunOutput(None, None, False, str(error), getattr(error, 'time_s', None))
+    columns = [result.channels.index(name) for name in CRITERIA_CHANNELS]
+    return RunOutput(result.t_s, result.data[:, columns], True, '', float('nan'))
+
+
 def evaluate_channels(t_s, channels, config):
     """Return a row's contact (CONTACT_KEYS) and criteria (REPORT_KEYS) from its channels.
 
@@ -117,6 +146,20 @@ def evaluate_run(output, config):
     return evaluate_channels(output.t_s, dict(zip(CRITERIA_CHANNELS, output.data.T)), config)
 
 
+def _simulate(cases, motions, context):
+    """RunOutputs of ``cases``: fixed restraints in one simulate_many call, active ones looped."""
+    outputs = [None] * len(cases)
+    batch = [j for j, case in enumerate(cases) if case.active_restraint is None]
+    if batch:
+        for j, output in zip(batch, simulate_cases([cases[j] for j in batch],
+                                                   [motions[j] for j in batch], context)):
+            outputs[j] = output
+    for j, case in enumerate(cases):
+        if case.active_restraint is not None:
+            outputs[j] = simulate_closed_loop_case(case, motions[j], context)
+    return outputs
+
+
 def chunk_rows(context, run_ids, values):
     """Return the rows (dicts, schema order) of runs ``run_ids`` with factor ``values``.
 
@@ -140,14 +183,14 @@ def chunk_rows(context, run_ids, values):
             case = resolve_case(context.base, {key: values[key][i] for key in keys})
             key = case.motion_key()
             if key not in motion_cache:
-                motion_cache[key] = case.motion()
+                motion_cache[key] = case.motion(context.duration_s)
         except Enm2dError as error:
             row['failure_reason'] = f'run not built: {error}'
             continue
         cases.append(case)
         motions.append(motion_cache[key])
         built.append(i)
-    outputs = simulate_cases(cases, motions, context) if cases else []
+    outputs = _simulate(cases, motions, context)
     for i, output in zip(built, outputs):
         row = rows[i]
         if not output.ok:

@@ -103,6 +103,7 @@ def _library_versions():
 def provenance(study, design):
     """Return the provenance record of a study run (JSON-ready)."""
     files = {'model': study.model_path, 'restraint': study.restraint_path,
+             'active_restraint': study.active_restraint_path, 'seat': study.seat_path,
              'thresholds': study.criteria.thresholds_path}
     return {
         'study': study.name,

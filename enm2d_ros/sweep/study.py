@@ -6,12 +6,16 @@
     model: v1                       # a model file, or a name in config/models
     pulse: half_sine:peak_g=12,delta_v_kmh=10   # base pulse spec (docs/pulses.md)
     restraint: passive_default      # head restraint file, or a name in config/restraints
+    active_restraint: default       # optional: a law moving it (config/active_restraints)
+    seat: lab_rigid_seat            # optional: T1 from a seat model (config/seats)
     simulation: {duration_ms: 200, output_ms: 0.1, dt_ms: 0.5}
     criteria: {filter: false, thresholds: null, nic_contact_time_ms: null}
     factors:
       pulse.delta_v_kmh: {min: 8, max: 16}          # a range (scale: linear | log)
       model.B2_C7/T1: {min: 20, max: 40, points: 3} # points: for the grid design
       model.spring_angle_unit: {levels: [rad, deg]} # levels
+      active_restraint.delay_ms: {min: 0, max: 10}  # a key of the active restraint file
+      seat.torso.ramping.stiffness_npm: {min: 2e4, max: 8e4}  # a seat file field path
     design: {kind: lhs, runs: 64, seed: 7}  # grid | lhs | sobol | halton | saltelli
     chunk_size: 32
     report: {tradeoff: [nic, nkm_max], rank_by: nic}
@@ -28,12 +32,15 @@ import os
 import numpy as np
 import yaml
 
+from enm2d_ros.core.active_restraint import active_restraint_from_dict
 from enm2d_ros.core.conventions import MS_PER_S
 from enm2d_ros.core.criteria import REPORT_KEYS, CriteriaConfig
 from enm2d_ros.core.errors import Enm2dError, ParameterError
 from enm2d_ros.core.parameters import load_model
 from enm2d_ros.core.pulses import parse_pulse_spec
 from enm2d_ros.core.restraint import load_restraint
+from enm2d_ros.core.seat import seat_from_dict
+from enm2d_ros.core.yaml_io import read_yaml
 from enm2d_ros.resources import config_path
 from enm2d_ros.sweep import factors as factor_groups
 
@@ -46,8 +53,8 @@ CRITERIA_VALUES = tuple(k for k in REPORT_KEYS if not k.endswith(('_s', '_status
                         and k not in ('status', 'filtered')) + ('contact_fn_max_n',)
 """Numeric criterion columns a report may rank or plot by (hic15, nkm_max, nic...)."""
 
-_TOP_KEYS = ('name', 'model', 'pulse', 'restraint', 'simulation', 'criteria', 'factors',
-             'design', 'chunk_size', 'report')
+_TOP_KEYS = ('name', 'model', 'pulse', 'restraint', 'active_restraint', 'seat',
+             'simulation', 'criteria', 'factors', 'design', 'chunk_size', 'report')
 _SIMULATION_KEYS = {'duration_ms': 300.0, 'output_ms': 0.1, 'dt_ms': 0.5}
 _CRITERIA_KEYS = ('filter', 'thresholds', 'nic_contact_time_ms')
 _FACTOR_KEYS = ('min', 'max', 'scale', 'points', 'levels')
@@ -148,6 +155,10 @@ class Study:
     model_path : str
         The model file the base model came from.
     restraint_path : str or None
+    active_restraint_path : str or None
+        The active head restraint file (study key ``active_restraint``).
+    seat_path : str or None
+        The seat file (study key ``seat``).
     base : factors.Case
         The base case every run starts from.
     duration_s, output_s, dt_s : float
@@ -170,6 +181,8 @@ class Study:
     text: str
     model_path: str
     restraint_path: str
+    active_restraint_path: str
+    seat_path: str
     base: factor_groups.Case
     duration_s: float
     output_s: float
@@ -226,6 +239,19 @@ def _resolve_file(text, study_dir, folder):
         return config_path(folder, f'{text}.yaml')
     except ParameterError:
         return candidate
+
+
+def _load_file(path, key, what, from_dict):
+    """Return ``(mapping, checked object)`` of a study's file; StudyError naming ``key``.
+
+    The mapping is kept in the base case: factors set a value in it and check it again
+    with ``from_dict`` (the file loader's own checks).
+    """
+    try:
+        content = read_yaml(path, what)
+        return content, from_dict(content, path)
+    except Enm2dError as error:
+        _fail(key, str(error))
 
 
 def _factor(key, raw, where):
@@ -339,14 +365,8 @@ def parse_study(raw, *, path='<study>', text=''):
         raise StudyError(f'{path}: {error}') from None
 
 
-def _parse(raw, path, text, study_dir):
-    _mapping(raw, '', _TOP_KEYS)
-    for key in ('name', 'model', 'factors', 'design'):
-        if key not in raw:
-            _fail(key, 'missing')
-    name = raw['name']
-    if not isinstance(name, str) or not name.strip():
-        _fail('name', 'expected a non-empty text')
+def _base_case(raw, study_dir):
+    """Return the base case and the paths of its files (model, restraint, active, seat)."""
     model_path = _resolve_file(raw['model'], study_dir, 'models')
     try:
         model = load_model(model_path)
@@ -364,7 +384,35 @@ def _parse(raw, path, text, study_dir):
         except Enm2dError as error:
             _fail('restraint', str(error))
         model = model.with_restraint(restraint)
-    base = factor_groups.Case(model=model, pulse_spec=pulse_spec, restraint=restraint)
+    active_path, active, active_file = None, None, None
+    if raw.get('active_restraint') is not None:
+        if restraint is None:
+            _fail('active_restraint', 'an active restraint moves the head restraint: give '
+                  'the study key "restraint" too (a restraint file or a name in '
+                  'config/restraints)')
+        active_path = _resolve_file(raw['active_restraint'], study_dir, 'active_restraints')
+        active_file, active = _load_file(active_path, 'active_restraint', 'active restraint '
+                                         'file', active_restraint_from_dict)
+    seat_path, seat, seat_file = None, None, None
+    if raw.get('seat') is not None:
+        seat_path = _resolve_file(raw['seat'], study_dir, 'seats')
+        seat_file, seat = _load_file(seat_path, 'seat', 'seat file', seat_from_dict)
+    files = {'model_path': os.path.abspath(model_path), 'restraint_path': restraint_path,
+             'active_restraint_path': active_path, 'seat_path': seat_path}
+    return factor_groups.Case(model=model, pulse_spec=pulse_spec, restraint=restraint,
+                              active_restraint=active, active_restraint_file=active_file,
+                              seat=seat, seat_file=seat_file), files
+
+
+def _parse(raw, path, text, study_dir):
+    _mapping(raw, '', _TOP_KEYS)
+    for key in ('name', 'model', 'factors', 'design'):
+        if key not in raw:
+            _fail(key, 'missing')
+    name = raw['name']
+    if not isinstance(name, str) or not name.strip():
+        _fail('name', 'expected a non-empty text')
+    base, files = _base_case(raw, study_dir)
     simulation = _mapping(raw.get('simulation') or {}, 'simulation', tuple(_SIMULATION_KEYS))
     sim = {k[:-3] + '_s': _number(simulation.get(k, default), f'simulation.{k}',
                                   positive=True) / MS_PER_S
@@ -392,16 +440,15 @@ def _parse(raw, path, text, study_dir):
     chunk_size = _integer(raw.get('chunk_size', DEFAULT_CHUNK_SIZE), 'chunk_size', 1)
     tradeoff, rank_by, best = report_options(raw.get('report'))
     criteria = _criteria(raw.get('criteria'), study_dir)
-    if restraint is not None and criteria.nic_contact_time_s is not None:
+    if files['restraint_path'] is not None and criteria.nic_contact_time_s is not None:
         _fail('criteria.nic_contact_time_ms', 'a study with a restraint ends the NIC window at '
               "each run's own end of contact (its contact_active channel); remove this key")
     return Study(name=name.strip(), path=os.path.abspath(path), text=text,
-                 model_path=os.path.abspath(model_path),
-                 restraint_path=restraint_path, base=base, duration_s=sim['duration_s'],
+                 base=base, duration_s=sim['duration_s'],
                  output_s=sim['output_s'], dt_s=sim['dt_s'],
                  criteria=criteria, factors=tuple(factors),
                  design=design, chunk_size=chunk_size, tradeoff=tradeoff, rank_by=rank_by,
-                 best=best)
+                 best=best, **files)
 
 
 def load_study(path):
