@@ -225,8 +225,8 @@ def with_seat_values(seat_file, values, where):
     Raises ParameterError naming a path that is not a numeric field of the file.
     """
     raw = copy.deepcopy(seat_file)
+    fields = seat_numeric_fields(seat_file)
     for path, value in values.items():
-        fields = seat_numeric_fields(seat_file)
         if path not in fields:
             raise ParameterError(f'{where}: {path!r} is not a numeric field of the seat file '
                                  f'(fields: {", ".join(fields)})')
@@ -255,6 +255,7 @@ class SeatFactors:
         raw = with_seat_values(case.seat_file, values, case.seat.path)
         return dataclasses.replace(case, seat=seat_from_dict(raw, case.seat.path),
                                    seat_file=raw)
+
 
 FACTOR_GROUPS = {}
 """Group name -> group object, in the order cases pass through them."""
