@@ -27,6 +27,7 @@ from enm2d_ros.sweep.cluster import local_cluster, run_study
 from enm2d_ros.sweep.design import make_design
 from enm2d_ros.sweep.factors import resolve_case
 from enm2d_ros.sweep.report import write_sweep_report
+from enm2d_ros.sweep.runner import SweepContext, chunk_rows
 from enm2d_ros.sweep.store import ResultStore
 from enm2d_ros.sweep.study import StudyError, load_study, parse_study
 
@@ -210,6 +211,22 @@ def test_restraint_study_rows_equal_simulate_and_carry_the_contact(client, tmp_p
     for k_npm in (40000.0, 80000.0):
         assert (by_factors[(20.0, k_npm)]['contact_start_s']
                 < by_factors[(80.0, k_npm)]['contact_start_s'])
+
+
+def test_active_restraint_and_seat_study_on_the_cluster_equals_its_chunk_in_process(
+        client, tmp_path):
+    # the law, the seat and their files' mappings travel to the workers inside the context
+    raw = dict(RESTRAINT_STUDY, active_restraint='default', seat='lab_rigid_seat',
+               factors={'active_restraint.delay_ms': {'levels': [0.0, 30.0]},
+                        'seat.torso.mass_kg': {'levels': [30.0]}})
+    study = parse_study(raw, path=str(tmp_path / 'active.yaml'))
+    run_study(study, tmp_path / 'out', client=client)
+    rows = _row_dicts(ResultStore(tmp_path / 'out').read_results())
+    design = make_design(study)
+    local = chunk_rows(SweepContext.from_study(study), range(2), design.rows(0, 2))
+    assert [r['ok'] for r in rows] == [True, True]
+    assert rows == [dict(row, chunk=0) for row in local]
+    assert rows[0]['contact_start_s'] < rows[1]['contact_start_s']
 
 
 def test_sweep_command_on_a_scheduler_address(client, tmp_path):
