@@ -27,6 +27,7 @@ from enm2d_ros.sweep.cluster import local_cluster, run_study
 from enm2d_ros.sweep.design import make_design
 from enm2d_ros.sweep.factors import resolve_case
 from enm2d_ros.sweep.report import write_sweep_report
+from enm2d_ros.sweep.runner import SweepContext, chunk_rows
 from enm2d_ros.sweep.store import ResultStore
 from enm2d_ros.sweep.study import StudyError, load_study, parse_study
 
@@ -133,16 +134,16 @@ def test_every_run_is_one_row_and_equals_simulate_plus_criteria(finished):
         values = {key: row[key] for key in study.factor_keys}
         case = resolve_case(study.base, values)
         if row['ok']:
-            result = simulate(case.model, case.motion(), study.duration_s, study.output_s,
-                              dt_s=study.dt_s)
+            result = simulate(case.model, case.motion(study.duration_s), study.duration_s,
+                              study.output_s, dt_s=study.dt_s)
             expected = evaluate_criteria(CriteriaInput.from_result(result),
                                          study.criteria).to_dict()
             assert {k: row[k] for k in expected} == expected     # exact, not approximate
             assert row['failure_reason'] is None
         else:
             with pytest.raises(SimulationError) as error:
-                simulate(case.model, case.motion(), study.duration_s, study.output_s,
-                         dt_s=study.dt_s)
+                simulate(case.model, case.motion(study.duration_s), study.duration_s,
+                         study.output_s, dt_s=study.dt_s)
             assert row['failure_reason'] == f'simulation failed: {error.value}'
             assert 'rotated past options.joint_limit_rad' in row['failure_reason']
             assert row['failure_time_s'] == pytest.approx(error.value.time_s, abs=1e-12)
@@ -194,7 +195,7 @@ def test_restraint_study_rows_equal_simulate_and_carry_the_contact(client, tmp_p
     restraint = restraint.with_values({'k_npm': row['restraint.k_npm']})
     model = study.base.model.with_restraint(restraint)
     case = resolve_case(study.base, {key: row[key] for key in study.factor_keys})
-    result = simulate(model, case.motion(), study.duration_s, study.output_s,
+    result = simulate(model, case.motion(study.duration_s), study.duration_s, study.output_s,
                       dt_s=study.dt_s)
     start_s, _last_s = contact_interval(result)
     window = head_restraint_contact(result.t_s, result['contact_active'])
@@ -210,6 +211,22 @@ def test_restraint_study_rows_equal_simulate_and_carry_the_contact(client, tmp_p
     for k_npm in (40000.0, 80000.0):
         assert (by_factors[(20.0, k_npm)]['contact_start_s']
                 < by_factors[(80.0, k_npm)]['contact_start_s'])
+
+
+def test_active_restraint_and_seat_study_on_the_cluster_equals_its_chunk_in_process(
+        client, tmp_path):
+    # the law, the seat and their files' mappings travel to the workers inside the context
+    raw = dict(RESTRAINT_STUDY, active_restraint='default', seat='lab_rigid_seat',
+               factors={'active_restraint.delay_ms': {'levels': [0.0, 30.0]},
+                        'seat.torso.mass_kg': {'levels': [30.0]}})
+    study = parse_study(raw, path=str(tmp_path / 'active.yaml'))
+    run_study(study, tmp_path / 'out', client=client)
+    rows = _row_dicts(ResultStore(tmp_path / 'out').read_results())
+    design = make_design(study)
+    local = chunk_rows(SweepContext.from_study(study), range(2), design.rows(0, 2))
+    assert [r['ok'] for r in rows] == [True, True]
+    assert rows == [dict(row, chunk=0) for row in local]
+    assert rows[0]['contact_start_s'] < rows[1]['contact_start_s']
 
 
 def test_sweep_command_on_a_scheduler_address(client, tmp_path):
@@ -264,8 +281,8 @@ def test_a_killed_worker_loses_no_row(client, tmp_path):
 @pytest.mark.parametrize('changes, key, why', [
     ({'factors': {'model.B9_C7/T1': {'min': 1, 'max': 2}}}, 'factors.model.B9_C7/T1',
      'not a design variable'),
-    ({'factors': {'seat.backset_mm': {'min': 1, 'max': 2}}}, 'factors.seat.backset_mm',
-     "unknown factor group 'seat'"),
+    ({'factors': {'sled.backset_mm': {'min': 1, 'max': 2}}}, 'factors.sled.backset_mm',
+     "unknown factor group 'sled'"),
     ({'factors': {'pulse.delta_v_kmh': {'min': 12, 'max': 12}}}, 'factors.pulse.delta_v_kmh',
      'empty range'),
     ({'factors': {'pulse.delta_v_kmh': {'levels': []}}}, 'factors.pulse.delta_v_kmh.levels',
