@@ -5,6 +5,11 @@
    the first line of the criteria table on its output and to its exit, median of the
    repeats, with the machine's load average and the CPU the command and its nodes used.
    Target: table <= 5 s.
+   Each repeat runs twice, with the package's Fast DDS profile (config/dds/, the default)
+   and with Fast DDS's own defaults, alternating.
+0b. Discovery of a late node: a latched publisher, a subscriber started ``--late-s`` later
+   in another process; time from the subscriber's node creation to its match (publisher
+   count 1), with the package's profile and with Fast DDS's defaults, alternating.
 1. 300 ms of the LAB stand-in at 10 kHz (3001 samples), real-time factor 0, three
    processes (``enm2d bringup --once``), repeated: wall time of the run (first sample
    published to every sample handled) and of the whole bringup (process start to exit),
@@ -36,6 +41,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, REPO)
 
+from enm2d_ros import dds_profile  # noqa: E402
 from enm2d_ros.commands import bringup  # noqa: E402
 
 PUBLISHED = re.compile(r'published in ([0-9.]+) s')
@@ -46,19 +52,85 @@ TABLE_HEADER = 'criterion'
 """First word of the criteria table's header line (StreamingCriteria's summary table)."""
 
 
-def first_result(repeats, out_root):
+DEFAULTS_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
+  <participant profile_name="unused_not_default"><rtps/></participant>
+</profiles></dds>
+"""
+"""A profiles file whose only profile is not a default: Fast DDS's own defaults (3 s
+announcements)."""
+
+PROBE = r"""
+import sys, time
+import rclpy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
+qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+rclpy.init()
+node = rclpy.create_node('discovery_probe_' + sys.argv[1])
+created = time.monotonic()
+if sys.argv[1] == 'pub':
+    node.create_publisher(String, '/enm2d_bench/discovery', qos).publish(String(data='x'))
+    while time.monotonic() - created < float(sys.argv[2]):
+        rclpy.spin_once(node, timeout_sec=0.05)
+else:
+    sub = node.create_subscription(String, '/enm2d_bench/discovery', lambda m: None, qos)
+    while sub.get_publisher_count() == 0 and time.monotonic() - created < 10.0:
+        rclpy.spin_once(node, timeout_sec=0.005)
+    print(time.monotonic() - created if sub.get_publisher_count() else float('nan'))
+node.destroy_node()
+rclpy.shutdown()
+"""
+"""Part 0b's two processes: ``pub HOLD_S`` (latched publisher) and ``sub`` (prints the
+seconds from its node's creation to the match)."""
+
+
+def profile_env(profile, defaults_file):
+    """Return the environment of a run with ``profile`` (package or fastdds-defaults)."""
+    env = dict(os.environ)
+    env[dds_profile.PROFILE_ENV] = (dds_profile.use_package_profile({}) if profile == 'package'
+                                    else defaults_file)
+    return env
+
+
+def discovery(repeats, late_s, defaults_file):
+    """Part 0b: match time of a node started ``late_s`` after a latched publisher."""
+    rows = {'package': [], 'fastdds-defaults': []}
+    for _ in range(repeats):
+        for profile in rows:
+            env = profile_env(profile, defaults_file)
+            pub = subprocess.Popen([sys.executable, '-c', PROBE, 'pub', str(late_s + 12)],
+                                   env=env, stdout=subprocess.DEVNULL,
+                                   stderr=subprocess.DEVNULL)
+            try:
+                time.sleep(late_s)
+                done = subprocess.run([sys.executable, '-c', PROBE, 'sub'], env=env,
+                                      capture_output=True, text=True, timeout=60)
+                lines = done.stdout.strip().splitlines()
+                rows[profile].append(float(lines[-1]) if lines else float('nan'))
+            finally:
+                pub.terminate()
+                pub.wait(timeout=30)
+    for profile, values in rows.items():
+        print(f'  {profile:>16}: match after {" ".join(f"{v:.2f}" for v in values)} s; median '
+              f'{statistics.median(values):.2f} s, max {max(values):.2f} s')
+
+
+def first_result(repeats, out_root, profile='package', defaults_file=None):
     """Part 0: ``enm2d bringup --once`` as a whole command; return one row per repeat."""
     enm2d = os.path.join(os.path.dirname(sys.executable), 'enm2d')
     rows = []
+    env = profile_env(profile, defaults_file)
     for index in range(repeats):
-        out = os.path.join(out_root, f'first_{index}')
+        out = os.path.join(out_root, f'first_{profile}_{index}')
         load = os.getloadavg()[0]
         before = os.times()
         start = time.perf_counter()
         table_s = None
         process = subprocess.Popen([enm2d, 'bringup', '--once', '--out', out], cwd=REPO,
                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                   text=True)
+                                   text=True, env=env)
         lines = []
         for line in process.stdout:
             lines.append(line)
@@ -69,7 +141,8 @@ def first_result(repeats, out_root):
         after = os.times()
         cpu_s = (after.children_user - before.children_user
                  + after.children_system - before.children_system)
-        rows.append({'table_s': table_s if table_s is not None else float('nan'),
+        rows.append({'profile': profile,
+                     'table_s': table_s if table_s is not None else float('nan'),
                      'exit_s': exit_s, 'cpu_s': cpu_s, 'load': load, 'code': code,
                      'compiled': any('numba kernels: compiling' in line for line in lines)})
     return rows
@@ -276,6 +349,10 @@ def main(argv=None):
     parser.add_argument('--repeats', type=int, default=3)
     parser.add_argument('--first-result-repeats', type=int, default=5,
                         help='part 0: repeats of `enm2d bringup --once` (0 = skip)')
+    parser.add_argument('--discovery-repeats', type=int, default=8,
+                        help='part 0b: late-node discovery repeats per profile (0 = skip)')
+    parser.add_argument('--late-s', type=float, default=1.5,
+                        help='part 0b: how long after the publisher the subscriber starts')
     parser.add_argument('--rt-runs', type=int, default=10)
     parser.add_argument('--rt-rates-hz', default='1000,500,250')
     parser.add_argument('--rt-duration-s', type=float, default=0.3)
@@ -292,6 +369,9 @@ def main(argv=None):
         print('run under tools/ros_isolated.py (LOCALHOST discovery, own domain id)')
         return 2
     out_root = tempfile.mkdtemp(prefix='enm2d_bench_network_')
+    defaults_file = os.path.join(out_root, 'fastdds_defaults.xml')
+    with open(defaults_file, 'w', encoding='utf-8') as handle:
+        handle.write(DEFAULTS_PROFILE)
     try:
         load = os.getloadavg()
         print(f'machine: {os.cpu_count()} cores, load average {load[0]:.2f} at start '
@@ -300,7 +380,18 @@ def main(argv=None):
             print('\n0. time to first result: `enm2d bringup --once` (LAB stand-in, 300 ms at '
                   '10 kHz, default executor), as a user runs it')
             first_result(1, os.path.join(out_root, 'warm'))  # fills the kernel cache if cold
-            _print_first_result(first_result(args.first_result_repeats, out_root))
+            rows = []
+            for index in range(args.first_result_repeats):     # the two profiles alternate
+                for profile in ('package', 'fastdds-defaults'):
+                    rows += first_result(1, os.path.join(out_root, str(index)), profile,
+                                         defaults_file)
+            _print_first_result([r for r in rows if r['profile'] == 'package'])
+            print("  the same with Fast DDS's own discovery defaults:")
+            _print_first_result([r for r in rows if r['profile'] == 'fastdds-defaults'])
+        if args.discovery_repeats:
+            print(f'\n0b. discovery: a node started {args.late_s:g} s after a latched '
+                  'publisher, time to its match')
+            discovery(args.discovery_repeats, args.late_s, defaults_file)
         for executor in args.executors.split(','):
             os.environ['ENM2D_EXECUTOR'] = executor
             print(f'\n=== executor: {executor} ===')

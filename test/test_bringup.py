@@ -25,6 +25,17 @@ def _args(**given):
     return args
 
 
+def test_once_stops_a_node_still_running_long_after_another_ended(tmp_path, monkeypatch):
+    """A node stuck after its run (seen once: 10 min at 100 % CPU) is stopped and named."""
+    monkeypatch.setattr(bringup, 'ONCE_GRACE_S', 1.0)
+    commands = [('ends', [sys.executable, '-c', 'pass']),
+                ('stuck', [sys.executable, '-c', 'import time; time.sleep(120)'])]
+    outcome = bringup.launch(commands, str(tmp_path), once=True, timeout_s=100)
+    assert outcome['stuck'] == ['stuck'] and not outcome['timed_out']
+    assert outcome['codes']['ends'] == 0 and outcome['codes']['stuck'] == -2  # SIGINT
+    assert outcome['wall_s'] < 30
+
+
 def test_overrides_become_node_qualified_parameters(tmp_path):
     args = _args(pulse='half_sine:peak_g=8,delta_v_kmh=8', duration_s=0.2, rtf=1.0,
                  model='models/v1b.yaml', set=['enm2d_criteria:filter_enabled:=true'])

@@ -52,7 +52,7 @@ def _assert_as_reference(actual, expected, what):
     excess = np.abs(actual - expected) - REFERENCE_RTOL * scale
     assert not (excess > 0.0).any(), (
         f'{what}: {np.count_nonzero(excess > 0.0)} values differ from the reference by more '
-        f'than {REFERENCE_RTOL:g} of their channel\'s peak, first at index '
+        f"than {REFERENCE_RTOL:g} of their channel's peak, first at index "
         f'{np.unravel_index(np.argmax(excess > 0.0), excess.shape)}')
 
 

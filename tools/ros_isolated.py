@@ -8,6 +8,8 @@ Used by ``make demo``, ``make test`` and ``make bench``. For the duration of the
   (``domain_coordinator``: a bound TCP port per domain id, released on exit),
 * points ``ROS_LOG_DIR`` into the build area unless it is already set,
 * pins ``RMW_IMPLEMENTATION=rmw_fastrtps_cpp`` (the only RMW installed),
+* points Fast DDS at config/dds/fastdds_localhost.xml unless a profile file is set
+  (participant announcements every 200 ms: a late node matches the others at once),
 
 and afterwards removes the Fast DDS shared-memory segments and ports that no live process
 uses any more (``fastdds shm clean``), so a killed node leaves nothing behind.
@@ -22,6 +24,10 @@ import sys
 
 import domain_coordinator
 
+DDS_PROFILE_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # = enm2d_ros.dds_profile.PROFILE_ENV
+DDS_PROFILE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                           'config', 'dds', 'fastdds_localhost.xml')
+
 
 def isolated_environment(domain_id, base=None):
     """Return a copy of ``base`` (default: os.environ) with the isolation settings applied."""
@@ -30,6 +36,9 @@ def isolated_environment(domain_id, base=None):
     env['ROS_DOMAIN_ID'] = str(domain_id)
     env['RMW_IMPLEMENTATION'] = 'rmw_fastrtps_cpp'
     env.setdefault('ROS_LOG_DIR', os.path.join(os.getcwd(), 'build', 'ros_log'))
+    # the nodes set it themselves (enm2d_ros/dds_profile.py); the tests' and benchmarks' own
+    # probes need it too (config/dds/fastdds_localhost.xml says why)
+    env.setdefault(DDS_PROFILE_ENV, DDS_PROFILE)
     return env
 
 

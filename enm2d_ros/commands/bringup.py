@@ -37,6 +37,12 @@ ACTIVE_RESTRAINT = ('enm2d_active_head_restraint', 'enm2d_ros.nodes.active_head_
 ACTIVE_RESTRAINT_LOOP = f'{ACTIVE_RESTRAINT[0]}:restraint_pose'
 STOP_STEPS_S = ((signal.SIGINT, 10.0), (signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0))
 
+ONCE_GRACE_S = 30.0
+"""With --once: the longest a node may go on after another ended cleanly. A run's nodes end
+within a second of each other (the consumers are at most a flow-control window behind the
+generator); one still alive 30 s later is stuck, not working (one was seen spinning for
+10 min after its report was written), and is stopped and named."""
+
 
 def add_restraint_arguments(parser):
     """Add --restraint, --backset-mm, --restraint-height-mm (bringup and demo)."""
@@ -290,13 +296,16 @@ def launch(commands, out_dir, once, timeout_s, priorities=None, on_poll=None):
     Returns
     -------
     dict
-        'codes' (node -> exit status), 'interrupted', 'timed_out', 'wall_s', 'logs'.
+        'codes' (node -> exit status), 'interrupted', 'timed_out', 'stuck' (nodes still
+        running ONCE_GRACE_S after another ended, with ``once``; stopped), 'wall_s', 'logs'.
     """
     log_dir = os.path.join(out_dir, 'logs')
     os.makedirs(log_dir, exist_ok=True)
     env = _environment()
     processes = []
     interrupted = timed_out = False
+    stuck = []
+    first_end = None
     previous = signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(
         KeyboardInterrupt()))
     start = time.monotonic()
@@ -321,6 +330,11 @@ def launch(commands, out_dir, once, timeout_s, priorities=None, on_poll=None):
             if once and time.monotonic() - start > timeout_s:
                 timed_out = True
                 break
+            if once and first_end is None and 0 in codes:
+                first_end = time.monotonic()
+            if once and first_end is not None and time.monotonic() - first_end > ONCE_GRACE_S:
+                stuck = [name for (name, _p, _l), code in zip(processes, codes) if code is None]
+                break
             time.sleep(0.05)
     except KeyboardInterrupt:
         interrupted = True
@@ -328,7 +342,7 @@ def launch(commands, out_dir, once, timeout_s, priorities=None, on_poll=None):
         codes = _stop(processes)
         echo.poll({name: log for name, _p, log in processes})
         signal.signal(signal.SIGTERM, previous)
-    return {'codes': codes, 'interrupted': interrupted, 'timed_out': timed_out,
+    return {'codes': codes, 'interrupted': interrupted, 'timed_out': timed_out, 'stuck': stuck,
             'wall_s': time.monotonic() - start,
             'logs': {name: log for name, _p, log in processes}}
 
@@ -359,6 +373,10 @@ def run_network(args, on_poll=None):
     if os.path.exists(json_path):
         with open(json_path, encoding='utf-8') as handle:
             criteria = json.load(handle)
+    for name in outcome['stuck']:
+        print(f'enm2d bringup: {name} was still running {ONCE_GRACE_S:g} s after another node '
+              'had ended its run; stopped (exit status '
+              f'{outcome["codes"][name]})', file=sys.stderr)
     if failed or outcome['timed_out']:
         for name, code in failed.items():
             print(f'enm2d bringup: {name} exited with status {code}; its log ends:\n'

@@ -25,6 +25,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 from enm2d_ros.core.errors import Enm2dError
+from enm2d_ros.dds_profile import use_package_profile
 
 EXECUTORS = ('events', 'single')
 """Values of ``ENM2D_EXECUTOR``; the first is the default."""
@@ -59,16 +60,18 @@ def spin_node(node, step=None, executor=None):
 
 
 TEARDOWN_GRACE_S = 5.0
-"""After a start-up refusal, the longest the process may take to shut down before it ends."""
+"""The longest a node's teardown (destroying its DDS entities, rclpy's shutdown) may take
+before the process ends anyway with its status."""
 
 
 def end_process_after(status, delay_s=TEARDOWN_GRACE_S):
     """End the process with ``status`` if it is still alive ``delay_s`` from now.
 
-    A node whose constructor refused its parameters is half built: its DDS entities are left
-    to rclpy's shutdown and the interpreter's finalisation, and under load (CI) that
-    teardown was once seen not to finish (the node had printed its error and hung for more
-    than 60 s). The refusal has been printed by then, so nothing is lost by ending there.
+    Armed once a node's work is over (its run ended, its ``finish`` done, or its
+    constructor refused the parameters and printed why). Teardown was seen not to finish
+    twice: a half-built node under load in CI (hung for more than 60 s after its error),
+    and a criteria node spinning in C after its report was written (10 min). Nothing is
+    lost by ending there: the results are out, the bag (recorder) is closed.
     """
     timer = threading.Timer(delay_s, os._exit, args=(status,))
     timer.daemon = True
@@ -101,6 +104,7 @@ def run_node(node_class, args=None, stepper_name=None, *, executor_class=None, f
     """
     # `kill -USR1 <pid>` prints every thread's Python stack to stderr (a stuck node's log).
     faulthandler.register(signal.SIGUSR1, all_threads=True)
+    use_package_profile()      # before the first participant: Fast DDS reads it then
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     state = {'node': None, 'signal': None}
 
@@ -127,13 +131,15 @@ def run_node(node_class, args=None, stepper_name=None, *, executor_class=None, f
         print(f'{node_class.__name__}: {type(error).__name__}: {error}', file=sys.stderr,
               flush=True)
         status = 2
-        if node is None:        # refused in its constructor: a half-built node
-            end_process_after(status)
     finally:
         try:
+            if node is not None and finish:
+                status = node.finish(state['signal']) or status     # e.g. a bag closed
+            # What the node had to do is done; the rest is teardown, which must not keep
+            # the process: a node was seen at 100 % CPU for 10 min after its run had ended
+            # and its report was written, deaf to SIGINT and SIGTERM (stuck in C code).
+            end_process_after(status)
             if node is not None:
-                if finish:
-                    status = node.finish(state['signal']) or status
                 node.destroy_node()
         finally:
             if rclpy.ok():
