@@ -21,6 +21,11 @@
    loops stepped sample by sample in Python (core.loop.simulate_closed_loop), the passive
    ones one simulate_many call per chunk.
 
+4. ``--big-study [FILE]``: instead, the 100k-run LHS of
+   config/studies/lab_lhs_restraint_100k.yaml (or FILE) run whole on the LocalCluster,
+   after a ``--big-prefix-runs`` version of it: wall time, runs/s and the peak resident
+   memory of the driver plus the workers, measured, not extrapolated.
+
 Run: NUMBA_CACHE_DIR=build/numba_cache PYTHONPATH=. python bench/bench_sweep.py [--active]
 """
 
@@ -180,6 +185,45 @@ def active_vs_passive(repeats):
               f'{os.getloadavg()[0]:.1f}')
 
 
+BIG_STUDY_FILE = os.path.join(HERE, '..', 'config', 'studies', 'lab_lhs_restraint_100k.yaml')
+
+
+def big_study(path, prefix_runs, workers):
+    """Run the study file ``path`` whole and a ``prefix_runs`` version of it; print figures.
+
+    The prefix is the same study with fewer runs (its own LHS of that size, same chunks):
+    wall time scales with the runs, peak memory (driver + workers) with the chunk size.
+    """
+    from distributed import Client
+
+    with open(path, encoding='utf-8') as stream:
+        raw = yaml.safe_load(stream)
+    cluster = local_cluster(workers)
+    client = Client(cluster)
+    try:
+        with tempfile.TemporaryDirectory(prefix='bench_sweep_big_') as tmp:
+            for runs in (prefix_runs, raw['design']['runs']):
+                study = parse_study(dict(raw, design=dict(raw['design'], runs=runs),
+                                         name=f'{raw["name"]}-{runs}'), path=path,
+                                    text=yaml.safe_dump(raw))
+                client.run(_warm, study)
+                load = os.getloadavg()[0]
+                folder = os.path.join(tmp, str(runs))
+                summary, peak = dask_run(client, study, folder)
+                parts = os.path.join(folder, 'parts')
+                disk = sum(os.path.getsize(os.path.join(parts, n)) for n in os.listdir(parts))
+                print(f'{study.name}: {runs} runs in {summary.n_chunks} chunks of '
+                      f'{raw["chunk_size"]}: {summary.wall_s:.1f} s wall '
+                      f'({summary.runs_per_s:.1f} runs/s), peak RSS driver + {workers} '
+                      f'workers {peak / 2**20:.0f} MiB, Parquet {disk / 2**20:.1f} MiB, '
+                      f'{summary.failed_runs} failed, {len(summary.missing_chunks)} chunks '
+                      f'missing; load average {load:.1f} at start, '
+                      f'{os.getloadavg()[0]:.1f} at end', flush=True)
+    finally:
+        client.close()
+        cluster.close()
+
+
 def main():
     """Run the benchmark and print its figures."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -190,7 +234,15 @@ def main():
     parser.add_argument('--repeats', type=int, default=2)
     parser.add_argument('--active', action='store_true',
                         help='only: active restraint against passive runs, in process')
+    parser.add_argument('--big-study', nargs='?', const=BIG_STUDY_FILE, metavar='STUDY',
+                        help='only: run this study whole (default: the 100k-run LHS with the '
+                             'restraint) after a --big-prefix-runs version of it')
+    parser.add_argument('--big-prefix-runs', type=int, default=5000)
     args = parser.parse_args()
+    if args.big_study:
+        print(f'machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}')
+        big_study(args.big_study, args.big_prefix_runs, args.workers)
+        return 0
     if args.active:
         print(f'machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}')
         active_vs_passive(max(args.repeats, 1))

@@ -136,6 +136,37 @@ def test_kernel_equals_brute_force_on_rough_signals(seed):
         assert (result.t1_s, result.t2_s) == (t[i], t[j])
 
 
+def _unbounded(t, a, windows_s):
+    """Search with the same kernel without the peak bound: every end j."""
+    from scipy.integrate import cumulative_trapezoid
+
+    from enm2d_ros.core.criteria.hic import HicScanner, _scan_windows
+    scanner = HicScanner(windows_s)
+    _scan_windows(t, cumulative_trapezoid(a, t, initial=0.0), 1, t.size, scanner._limits_s,
+                  scanner._best_value, scanner._best_i, scanner._best_j, t, 0.0, False)
+    return scanner.results(t)
+
+
+@pytest.mark.parametrize('record', ['whiplash', 'rough', 'zeros', 'late_peak', 'flat'])
+def test_peak_bound_skips_nothing_that_could_win(record):
+    """The offline search skips ends bounded below the best: same values, same windows."""
+    rng = np.random.default_rng(11)
+    t = np.arange(3001) * 1e-4
+    if record == 'whiplash':      # a peak, a rebound, a slow tail (the shape the bound exploits)
+        a = (6.0 * np.exp(-((t - 0.07) / 0.012) ** 2) + 2.5 * np.exp(-((t - 0.14) / 0.02) ** 2)
+             + 0.3 * np.abs(np.sin(40 * t)))
+    elif record == 'rough':
+        a = np.abs(np.convolve(rng.normal(size=t.size), np.ones(5) / 5.0, mode='same')) * 20.0
+    elif record == 'zeros':       # HIC 0: the first window wins; nothing may replace it
+        a = np.zeros_like(t)
+    elif record == 'late_peak':
+        a = 0.2 + 9.0 * np.exp(-((t - 0.27) / 0.005) ** 2)
+    else:
+        a = np.full_like(t, 3.0)      # every window of full length ties: the first one wins
+    bounded = hic_windows(t, a, (0.015, 0.036))
+    assert bounded == _unbounded(t, a, (0.015, 0.036))
+
+
 def test_non_uniform_sampling_is_searched_exactly():
     rng = np.random.default_rng(7)
     steps = rng.uniform(0.3e-4, 1.7e-4, size=500)

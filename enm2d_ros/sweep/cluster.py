@@ -133,7 +133,10 @@ def _worker_version():
 
 
 def check_workers(client):
-    """Refuse workers whose enm2d_ros version differs from this one (or no worker)."""
+    """Refuse workers whose enm2d_ros version differs from this one (or no worker).
+
+    Returns the version of each worker ({address: version}).
+    """
     versions = client.run(_worker_version)
     if not versions:
         raise InputDataError('the Dask cluster has no worker')
@@ -141,6 +144,7 @@ def check_workers(client):
     if wrong:
         raise InputDataError(f'Dask workers run another enm2d_ros version than {__version__}:'
                              f' {wrong}; install the same version on every worker')
+    return versions
 
 
 def _failed_runs(data):
@@ -210,20 +214,40 @@ def run_study(study, out_dir, *, client=None, scheduler=None, workers=None,
                         wall_s=time.monotonic() - started)
 
 
+TASKS_PER_WORKER_THREAD = 4
+"""Chunks submitted ahead per worker thread: enough to keep every worker busy while the
+driver writes parts, few enough that the driver, the scheduler and the workers hold a
+bounded number of chunks whatever the study's size (a new chunk is submitted as one ends)."""
+
+
 def _compute(client, study, design, bounds, todo, store, progress, on_part):
     from distributed import as_completed
 
-    check_workers(client)
+    versions = check_workers(client)
+    threads = sum(client.nthreads().values()) or len(versions)
     context = SweepContext.from_study(study)
+    pending = iter(todo)
     futures = {}
-    for chunk in todo:
+
+    def submit_next():
+        chunk = next(pending, None)
+        if chunk is None:
+            return None
         start, stop = bounds[chunk]
         future = client.submit(run_chunk, context, chunk, start, design.rows(start, stop),
                                pure=False, retries=1)
         futures[future] = chunk
+        return future
+
+    first = [f for f in (submit_next() for _ in range(TASKS_PER_WORKER_THREAD * threads))
+             if f is not None]
+    flow = as_completed(first)
     computed, missing, failed_runs = [], [], 0
-    for future in as_completed(futures):
+    for future in flow:
         chunk = futures.pop(future)
+        follower = submit_next()
+        if follower is not None:
+            flow.add(follower)
         try:
             data = future.result()
         except Exception as error:  # noqa: BLE001 (a lost or crashed task: report, go on)

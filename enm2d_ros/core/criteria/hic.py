@@ -26,7 +26,9 @@ Ties
 Cost
     O(N * W / step): one numba loop, all windows of all lengths in one pass. A window is
     evaluated in full (division, square root) only when a multiply-only screen says that it
-    may beat the best so far (see ``_SCREEN_FACTOR``); the screen never skips a winner.
+    may beat the best so far (see ``_SCREEN_FACTOR``); the screen never skips a winner. The
+    offline search also skips every end whose windows are bounded below the best by their
+    peak sample (``_PEAK_BOUND_FACTOR``); that never skips a winner either.
 """
 
 from dataclasses import dataclass
@@ -132,7 +134,7 @@ def hic_windows(t_s, accel_g, windows_s):
     for w in windows:
         check_duration(t, w, f'the {w * 1e3:g} ms HIC window')
     scanner = HicScanner(windows)
-    scanner.scan_all(t, cumulative_trapezoid(a, t, initial=0.0))
+    scanner.scan_all(t, cumulative_trapezoid(a, t, initial=0.0), a)
     return scanner.results(t)
 
 
@@ -160,15 +162,22 @@ class HicScanner:
         self._best_i = np.zeros(n, dtype=np.int64)
         self._best_j = np.zeros(n, dtype=np.int64)
 
-    def scan_all(self, t_s, cum_g_s):
-        """Search every window of the record (times ``t_s``, cumulative integral ``cum_g_s``)."""
+    def scan_all(self, t_s, cum_g_s, accel_g):
+        """Search every window of the record (times ``t_s``, samples ``accel_g``).
+
+        ``cum_g_s`` is the cumulative trapezoid of ``accel_g`` (>= 0). The ends whose windows
+        cannot beat the best so far are skipped by the peak bound (``_PEAK_BOUND_FACTOR``),
+        with the same result.
+        """
+        step_min_s = float(np.min(np.diff(t_s))) if t_s.size > 1 else 1.0
+        slack_g = _CUM_ROUNDING * float(cum_g_s[-1]) / step_min_s
         _scan_windows(t_s, cum_g_s, 1, t_s.size, self._limits_s,
-                      self._best_value, self._best_i, self._best_j)
+                      self._best_value, self._best_i, self._best_j, accel_g, slack_g, True)
 
     def scan_last(self, t_s, cum_g_s, n):
         """Search the windows ending at sample ``n - 1`` of buffers holding ``n`` samples."""
         _scan_windows(t_s, cum_g_s, n - 1, n, self._limits_s,
-                      self._best_value, self._best_i, self._best_j)
+                      self._best_value, self._best_i, self._best_j, t_s, 0.0, False)
 
     def values(self):
         """Return the current best values, in the order of ``windows_s`` (-1 before any)."""
@@ -211,8 +220,49 @@ its length): HIC > best is d^2.5 / L^1.5 > best, so the screen, free of division
 root, never skips a window that could win (its rounding is ~1e-15, far below 1e-9)."""
 
 
+_PEAK_BOUND_FACTOR = 1.0 + 1e-9
+"""Windows ending at sample j are skipped when none can beat the best of its length: the
+mean of the trapezoid over [t_i, t_j] is at most the largest sample a_max in it, so such a
+window has HIC <= L * a_max^2.5 <= limit_k * a_max^2.5. The bound is raised by 1e-9 and by the
+rounding of the cumulative integral (``_CUM_ROUNDING``), so it is never below a computed
+value: the scan returns the same windows as without it (a window replaces the best only
+when strictly larger). a_max is a sliding maximum (a monotonic deque, O(N) in all). In a
+whiplash record most ends lie where the head is slow to accelerate: measured, HIC15 and
+HIC36 of V1's and V5B's 300 ms LAB stand-in records at 10 kHz 2.8-3.4x faster."""
+
+_CUM_ROUNDING = 8.0 * np.finfo(np.float64).eps
+"""Bound of the relative rounding of a difference of the cumulative integral (C_j - C_i)
+against its largest value; divided by the shortest step it bounds the error of a mean, g."""
+
+
 @numba.njit(cache=True, nogil=True)
-def _scan_windows(t, cum, j_from, j_to, limits_s, best_value, best_i, best_j):
+def _cannot_win(j, t, accel, queue, state, limits_s, best_value, slack_g):
+    """Return True when no window ending at sample j can beat the best of its length.
+
+    Moves the sliding maximum (``queue`` of sample indices, ``state`` = head, tail, oldest
+    sample within the longest window) on to end j; the bound is ``_PEAK_BOUND_FACTOR``'s.
+    """
+    head, tail, oldest = state[0], state[1], state[2]
+    while tail > head and accel[queue[tail - 1]] <= accel[j]:
+        tail -= 1
+    queue[tail] = j
+    tail += 1
+    while t[j] - t[oldest] > limits_s[limits_s.size - 1]:
+        oldest += 1
+    while queue[head] < oldest:
+        head += 1
+    state[0], state[1], state[2] = head, tail, oldest
+    peak = accel[queue[head]] * _PEAK_BOUND_FACTOR + slack_g
+    bound = peak * peak * np.sqrt(peak)
+    for k in range(limits_s.size):
+        if limits_s[k] * bound > best_value[k]:
+            return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _scan_windows(t, cum, j_from, j_to, limits_s, best_value, best_i, best_j, accel,
+                  slack_g, bounded):
     """Update the best window of each length over the windows ending at j_from..j_to-1.
 
     ``limits_s`` is sorted ascending and already includes the rounding slack. Windows are
@@ -220,6 +270,8 @@ def _scan_windows(t, cum, j_from, j_to, limits_s, best_value, best_i, best_j):
     the inner loop and a window past ``limits_s[k]`` is past it for every later i. The best
     value of a longer window is never below that of a shorter one (it has more windows to
     choose from), so screening against the shortest window still open is enough.
+    ``bounded``: skip the ends whose windows cannot win (``_PEAK_BOUND_FACTOR``; ``accel``
+    holds the samples, ``slack_g`` the rounding allowance of a mean); needs ``j_from == 1``.
     """
     n_windows = limits_s.size
     longest_s = limits_s[n_windows - 1]
@@ -227,7 +279,12 @@ def _scan_windows(t, cum, j_from, j_to, limits_s, best_value, best_i, best_j):
     for k in range(n_windows):
         b = best_value[k]
         threshold[k] = b * b * _SCREEN_FACTOR if b >= 0.0 else -1.0
+    queue = np.empty(t.size if bounded else 1, dtype=np.int64)   # sliding-max deque
+    state = np.array([0, 1, 0])      # its head, its tail, the oldest sample in the window
+    queue[0] = 0
     for j in range(j_from, j_to):
+        if bounded and _cannot_win(j, t, accel, queue, state, limits_s, best_value, slack_g):
+            continue
         t_end = t[j]
         c_end = cum[j]
         k_first = 0

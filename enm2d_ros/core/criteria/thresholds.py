@@ -119,12 +119,14 @@ class ThresholdTable:
         return self.threshold(criterion).status(value)
 
 
+@functools.lru_cache(maxsize=1)
 def default_thresholds_path():
     """Return the path of the package's criteria_thresholds.yaml.
 
-    Looks in the source tree (``<repo>/config``) first, then in an installed share folder
-    (``<prefix>/share/enm2d_ros/config``) above the package (colcon install) or under
-    ``sys.prefix`` (pip install).
+    Looked up once per process (a sweep evaluates the criteria of thousands of runs, and
+    the lookup resolves several paths). Looks in the source tree (``<repo>/config``) first,
+    then in an installed share folder (``<prefix>/share/enm2d_ros/config``) above the
+    package (colcon install) or under ``sys.prefix`` (pip install).
     """
     here = Path(__file__).resolve()
     installed = Path('share') / 'enm2d_ros' / 'config' / THRESHOLDS_FILE_NAME
