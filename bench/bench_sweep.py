@@ -8,7 +8,9 @@
      threads = cores / workers), warmed up (kernels loaded) before the clock starts; the
      time runs from the first task to the last Parquet part written.
    Target (issue 16): Dask end-to-end >= 0.9 x raw simulate_many. Raw and Dask runs are
-   interleaved ``--repeats`` times and the best of each is kept (the machine is shared).
+   interleaved ``--repeats`` times: the ratio of each back-to-back pair, their median, and
+   the best of each kind are printed (this machine's speed drifts by up to 1.5x within
+   seconds, seen with one single-threaded simulate_many repeated: 14 to 23 ms per run).
 2. Study size: LHS studies of ``--sizes`` runs with the same chunk size; wall time and the
    peak resident memory of the driver plus the workers (psutil, sampled every 0.2 s). The
    100k-run figure is extrapolated linearly from the largest size measured, and says so.
@@ -31,6 +33,7 @@ Run: NUMBA_CACHE_DIR=build/numba_cache PYTHONPATH=. python bench/bench_sweep.py 
 
 import argparse
 import os
+import statistics
 import sys
 import tempfile
 import threading
@@ -272,6 +275,9 @@ def main():
                 print(f'repeat {rep}: raw simulate_many ({cores} numba threads) '
                       f'{sim_rate:.1f} runs/s, evaluate_criteria (serial) {crit_rate:.1f} '
                       f'runs/s, Dask end-to-end {summary.runs_per_s:.1f} runs/s')
+            pairs = sorted(d / r for d, r in zip(dasks, sims))
+            print(f'pair ratios Dask / raw: {" ".join(f"{p:.2f}" for p in pairs)}; median '
+                  f'{statistics.median(pairs):.2f} (target >= {TARGET_RATIO})')
             raw_rate, crit_rate, dask_rate = max(sims), max(crits), max(dasks)
             both = 1.0 / (1.0 / raw_rate + 1.0 / crit_rate)
             print(f'best of {args.repeats}: Dask end-to-end (simulate + criteria + Parquet) '
