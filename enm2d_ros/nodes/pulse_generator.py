@@ -12,6 +12,7 @@ sample k is due at wall time start + (t_k - t_0) / r; one published more than a 
 period (/ r) after it was due counts as a missed deadline.
 """
 
+import gc
 import math
 import sys
 import time
@@ -325,6 +326,10 @@ class PulseGenerator(Node):
                 # spins with one constant timeout (rclpy rebuilds its wait set whenever the
                 # timeout changes, which costs more than a sample at 1 kHz).
                 period_s = run.period_ns / NS_PER_S / run.rtf
+                # No cyclic garbage collection while paced: a full collection pauses the
+                # process for milliseconds, a missed deadline at 1 kHz. The run allocates
+                # no reference cycles; collection resumes (and runs) when pacing stops.
+                gc.disable()
                 self.pace_timer = self.create_timer(period_s, self._on_pace)
                 self._on_pace()     # sample 0 is due now
         if run.state == 'publishing':
@@ -380,6 +385,8 @@ class PulseGenerator(Node):
         if self.pace_timer is not None:
             self.destroy_timer(self.pace_timer)
             self.pace_timer = None
+            gc.enable()
+            gc.collect()
 
     def _check_stall(self, run, now, timeout_s):
         if now - run.last_progress_wall > self.stall_timeout_s:
