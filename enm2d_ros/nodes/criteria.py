@@ -3,7 +3,8 @@
 Subscribes ``/enm2d/upper_neck_wrench`` and ``/enm2d/head_accel`` (HIC, Nkm, Nij),
 ``/enm2d/oc_accel`` and ``/enm2d/t1_motion`` (NIC: OC and T1 x accelerations),
 ``/enm2d/head_restraint_wrench`` (head-restraint contact, used with ``head_restraint`` true),
-``/enm2d/run`` and ``/diagnostics`` (the dynamics' failure notice). The streams are joined
+``/enm2d/run`` and ``/enm2d/progress`` (the dynamics' failure, on its progress report: the
+run protocol, nodes/run_consumer.py). The streams are joined
 by stamp; each complete sample goes to :class:`core.criteria.StreamingCriteria` in time
 order.
 
@@ -158,11 +159,11 @@ class Criteria(StatusNotes, Node):
         self.contact_sub = subscriptions[-1]
         self._handlers = tuple((subscription, handler) for subscription, (_t, _n, handler)
                                in zip(subscriptions, streams))
-        sub(DiagnosticArray, '/diagnostics', self._on_diagnostics, qos.DIAGNOSTICS_QOS)
         self.create_timer(self.values['diagnostics_period_s'], self._publish_diagnostics)
         # the run protocol (announcements, ready, progress, the end): nodes/run_consumer.py
         self.consumer = RunConsumer(self, NODE_NAME, self._start_run, self._run_over,
-                                    self._inputs_matched, self.values['ack_every_n'])
+                                    self._inputs_matched, self.values['ack_every_n'],
+                                    on_progress=self._on_progress)
         self.reporter = self.consumer.reporter
         self.done = False
         self.runs_finished = 0
@@ -199,7 +200,7 @@ class Criteria(StatusNotes, Node):
         self.final = None
         self.last_error = ''
         self.worst_level = 'OK'
-        self.dynamics_failed_at_s = None
+        self.dynamics_failure = ''
         self.lost_samples = 0
         self.contact_messages = 0
         self.seat_error = ''
@@ -263,7 +264,7 @@ class Criteria(StatusNotes, Node):
             return
         if decision.level != 'OK':
             self._note(decision.level, decision.reason)
-        if not decision.accepted or self.dynamics_failed_at_s is not None:
+        if not decision.accepted or self.dynamics_failure:
             self._handled(decision.stamp_ns)
             return
         self._part(decision.stamp_ns, 't1', float(decision.sample.acc[0]))
@@ -346,22 +347,20 @@ class Criteria(StatusNotes, Node):
     def _handled(self, stamp_ns):
         self.consumer.handled(stamp_ns)
 
-    def _on_diagnostics(self, msg):
-        for status in msg.status:
-            if status.name != f'{DYNAMICS_NODE_NAME}: run' or self.run is None:
-                continue
-            values = conversions.status_values(status)
-            if values.get('run_id') != str(self.run.run_id) or not values.get('failed_at_s'):
-                continue
-            if self.dynamics_failed_at_s is None:
-                self.dynamics_failed_at_s = float(values['failed_at_s'])
-                self._note('ERROR', f'the dynamics stopped at t = '
-                                    f'{self.dynamics_failed_at_s:.6f} s: '
-                                    f'{values.get("last_error", "")}')
-                for stamp_ns, record in sorted(self.pending.items()):
-                    if 't1' in record:
-                        self._handled(stamp_ns)
-                self.pending = {}
+    def _on_progress(self, node, _handled, reason):
+        """Take a progress report of this run (RunConsumer's on_progress).
+
+        When the dynamics reports that it cannot go on, the samples waiting for its outputs
+        are handled without them.
+        """
+        if node != DYNAMICS_NODE_NAME or not reason or self.dynamics_failure:
+            return
+        self.dynamics_failure = reason
+        self._note('ERROR', f'the dynamics cannot go on: {reason}')
+        for stamp_ns, record in sorted(self.pending.items()):
+            if 't1' in record:
+                self._handled(stamp_ns)
+        self.pending = {}
 
     # ---------------------------------------------------------------- results
 
@@ -371,8 +370,8 @@ class Criteria(StatusNotes, Node):
         problems = []
         if self.ended.state == 'aborted':
             problems.append(f'run aborted: {self.ended.reason}')
-        if self.dynamics_failed_at_s is not None:
-            problems.append(f'dynamics failed at t = {self.dynamics_failed_at_s:.6f} s')
+        if self.dynamics_failure:
+            problems.append(f'the dynamics failed: {self.dynamics_failure}')
         if self.gate.degraded:
             problems.append(f'{self.gate.missing_samples} T1 samples missing (gaps)')
         if self.gate.rejected:

@@ -22,7 +22,8 @@ generator's ``flow_control.consumers`` and the generator never outruns it. A T1 
   stamp at or after the sample's is written on every topic of ``flow_control.outputs``
   (default the four per-sample streams joint_states, upper_neck_wrench, head_accel,
   oc_accel); a sample the gate rejects is handled at once, and so is every sample after the
-  dynamics reported a simulation failure on /diagnostics.
+  followed node reported that it cannot go on (a simulation failure, carried by its
+  progress report on /enm2d/progress: the run protocol).
 
 So at most ``window`` samples, and the dynamics' outputs for them, are ever unwritten, which
 no queue depth (nodes/qos.py) can overflow. The recorder reports ready for a run only when
@@ -53,17 +54,16 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
-from std_msgs.msg import Header
 
 from enm2d_ros.bags.cdr import header_stamp_ns, starts_with_header
 from enm2d_ros.bags.topics import CRITERIA_TOPIC, T1_MOTION_TOPIC
 from enm2d_ros.bags.writer import BagWriter, default_bag_name
 from enm2d_ros.core.errors import BagError, Enm2dError, InputDataError, ParameterError
-from enm2d_ros.nodes import bag_topics, conversions, draining, flow_control, qos
+from enm2d_ros.nodes import bag_topics, conversions, draining, qos
 from enm2d_ros.nodes.clean_exit import run_until_stopped
 from enm2d_ros.nodes.list_params import declare_string_lists
 from enm2d_ros.nodes.params import ParamSpec, current, declare_parameters
-from enm2d_ros.nodes.run_protocol import RUN_TOPIC, RunAnnouncement
+from enm2d_ros.nodes.run_consumer import RunConsumer
 from enm2d_ros.nodes.status_notes import StatusNotes
 from enm2d_ros.nodes.t1_gate import RawSampleGate
 
@@ -174,7 +174,6 @@ class Recorder(StatusNotes, Node):
         custom = _custom_pairs(values['custom_data'])
         self._check_selection()
         self.gate = RawSampleGate()
-        self.reporter = flow_control.ProgressReporter(NODE_NAME)
         self.run = None
         self.recorded = {}
         self.skipped = {}
@@ -185,16 +184,13 @@ class Recorder(StatusNotes, Node):
         self.runs_finished = 0
         self._last_wait_log = 0.0
         self.use_sim_time = bool(self.get_parameter('use_sim_time').value)
-        self.progress_pub = self.create_publisher(Header, flow_control.PROGRESS_TOPIC,
-                                                  qos.PROGRESS_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                               qos.DIAGNOSTICS_QOS)
-        # Control subscriptions (typed), independent of what is recorded.
-        self.create_subscription(DiagnosticArray, RUN_TOPIC, self._on_run, qos.RUN_QOS)
-        self.create_subscription(Header, flow_control.PROGRESS_TOPIC, self._on_progress,
-                                 qos.PROGRESS_QOS)
-        self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics,
-                                 qos.DIAGNOSTICS_QOS)
+        # The run protocol (announcements, progress, the run's end: nodes/run_consumer.py)
+        self.consumer = RunConsumer(self, NODE_NAME, self._start_run, self._run_over,
+                                    ready=self._ready, every_n=values['ack_every_n'],
+                                    on_progress=self._on_progress, end_on_count=False)
+        self.consumer.enabled = values['flow_control.enabled']
         self.writer = self._open_bag(custom)
         self.create_timer(values['discovery_period_s'], self._discover)
         self.create_timer(values['flush_interval_s'] / 4.0, self._flush_due)
@@ -381,11 +377,7 @@ class Recorder(StatusNotes, Node):
             self._handled(run.pending.popleft())
 
     def _handled(self, stamp_ns):
-        run = self.run
-        if self.reporter.handled_sample(stamp_ns) and run.ready:
-            self._ack()
-        if run.ended is not None:
-            self._check_end()
+        self.consumer.handled(stamp_ns)
 
     def _on_criteria(self, data):
         run = self.run
@@ -403,22 +395,8 @@ class Recorder(StatusNotes, Node):
 
     # ---------------------------------------------------------------- the run protocol
 
-    def _on_run(self, msg):
-        announcement = RunAnnouncement.from_msg(msg)
-        if announcement is None:
-            return
-        run = self.run
-        if run is None or announcement.run_id != run.run_id:
-            if announcement.state == 'running':
-                self._start_run(announcement)
-        elif announcement.state in ('ended', 'aborted') and run.ended is None:
-            run.ended = announcement
-            if announcement.state == 'aborted':
-                self._note('WARN', f'run {run.run_id} aborted by its generator: '
-                                   f'{announcement.reason}')
-            self._check_end()
-
     def _start_run(self, announcement):
+        """Follow a newly announced run from its first sample (RunConsumer's on_start)."""
         values = current(self, PARAMS)
         self.values.update(values)
         previous = self.run
@@ -430,24 +408,39 @@ class Recorder(StatusNotes, Node):
         self.run = _Run(announcement, values['flow_control.outputs_from'],
                         self.values['flow_control.outputs'])
         self.gate.reset(announcement.period_ns)
-        self.reporter = flow_control.ProgressReporter(NODE_NAME,
-                                                      every_n=values['ack_every_n'])
-        self.reporter.start_run(announcement.run_id)
+        self.consumer.reporter.every_n = values['ack_every_n']
+        self.consumer.enabled = values['flow_control.enabled']
         self.writer.custom_data[f'enm2d.run.{announcement.run_id}.source'] = \
             announcement.source
         self.get_logger().info(f'run {announcement.run_id}: {announcement.n_planned} samples '
                                f'of {announcement.source}')
-        self._check_ready()
 
-    def _on_progress(self, msg):
-        parsed = flow_control.parse_progress_tag(msg.frame_id)
+    def _on_progress(self, node, _handled, reason):
+        """Take a progress report of this run (RunConsumer's on_progress).
+
+        It says who takes part, and whether the followed node can go on.
+        """
         run = self.run
-        if parsed is None or run is None or parsed[1] != run.run_id:
+        if run is None:
             return
-        if parsed[0] not in run.participants:
-            run.participants.add(parsed[0])
+        if node not in run.participants:
+            run.participants.add(node)
             if not run.ready:
                 self._check_ready()
+        if reason and run.follow and node == run.outputs_from and not run.outputs_failed:
+            # the followed node cannot go on (the run protocol carries its failure): its
+            # outputs for the samples still pending will not come
+            run.outputs_failed = True
+            self._note('WARN', f'{run.outputs_from} cannot go on ({reason}); later samples '
+                               'are handled without outputs')
+            while run.pending:
+                self._handled(run.pending.popleft())
+
+    def _ready(self):
+        """RunConsumer's ready: True once everything of the run can be recorded whole."""
+        if self.run is not None and not self.run.ready:
+            self._check_ready()
+        return self.run is not None and self.run.ready
 
     def _check_ready(self):
         run = self.run
@@ -473,7 +466,7 @@ class Recorder(StatusNotes, Node):
                 self.get_logger().info(f'run {run.run_id}: not ready: ' + '; '.join(reasons))
             return
         run.ready = True
-        self._ack()
+        self.consumer.ack()          # 'ready' goes out now, not at the next timer tick
         self.get_logger().info(f'run {run.run_id}: ready')
 
     def _consumers_not_covered(self, run):
@@ -512,43 +505,24 @@ class Recorder(StatusNotes, Node):
                     reasons.append(f'no publisher of {topic} ({name}) matched yet')
         return reasons
 
-    def _on_diagnostics(self, msg):
+    def _run_over(self, ended):
+        """RunConsumer's on_end: every published sample handled, or the run aborted."""
         run = self.run
-        if run is None or not run.follow or run.outputs_failed:
-            return
-        for status in msg.status:
-            if status.name != f'{run.outputs_from}: run':
-                continue
-            values = conversions.status_values(status)
-            if values.get('run_id') != str(run.run_id) or not values.get('failed_at_s'):
-                continue
-            run.outputs_failed = True
-            self._note('WARN', f'{run.outputs_from} stopped at t = {values["failed_at_s"]} s; '
-                               'later samples are handled without outputs')
-            while run.pending:
-                self._handled(run.pending.popleft())
-            self._check_end()
-
-    def _check_end(self):
-        run = self.run
-        if run is None or run.ended is None or run.finished or run.handled_wall is not None:
-            return
-        if run.ended.state == 'ended' and self.reporter.handled < run.ended.published:
-            return
+        run.ended = ended
+        if ended.state == 'aborted':
+            self._note('WARN', f'run {run.run_id} aborted by its generator: {ended.reason}')
         run.handled_wall = time.monotonic()
         run.handled_cpu = time.process_time()
-        if run.ready:
-            self._ack()
 
     def _tick(self):
-        """Re-send progress, retry readiness, and finish a run whose end has come."""
+        """Retry readiness, and finish a run whose end has come.
+
+        Progress is re-sent by the RunConsumer's own timer.
+        """
         run = self.run
         if run is None:
             return
-        if run.ready and not run.finished:
-            self._ack()
-        elif not run.ready:
-            self._check_ready()
+        self._ready()
         if run.handled_wall is None or run.finished:
             return
         now = time.monotonic()
@@ -571,7 +545,8 @@ class Recorder(StatusNotes, Node):
         self.runs_finished += 1
         self.writer.flush()
         self.get_logger().info(
-            f'run {run.run_id} {run.ended.state}: {self.reporter.handled} samples handled in '
+            f'run {run.run_id} {run.ended.state}: {self.consumer.reporter.handled} samples '
+            'handled in '
             f'{run.handled_wall - run.start_wall:.3f} s (process CPU '
             f'{run.handled_cpu - run.start_cpu:.3f} s); {self.writer.message_count} messages '
             f'in {self.writer.path} so far (flushed)')
@@ -579,13 +554,6 @@ class Recorder(StatusNotes, Node):
             self.done = True
 
     # ---------------------------------------------------------------- output
-
-    def _ack(self):
-        if not self.values['flow_control.enabled'] or not self.reporter.active():
-            return
-        self.progress_pub.publish(conversions.header(self.reporter.last_ns,
-                                                     self.reporter.tag()))
-        self.reporter.sent()
 
     def _flush_due(self):
         if self.writer is not None:
@@ -608,7 +576,7 @@ class Recorder(StatusNotes, Node):
                   'counts': ' '.join(f'{t}={e.count}' for t, e in sorted(self.recorded.items())),
                   'topics_skipped': '; '.join(f'{t}: {r}' for t, r in self.skipped.items()),
                   'run_id': run.run_id if run else 0,
-                  'samples_handled': self.reporter.handled if run else 0,
+                  'samples_handled': self.consumer.reporter.handled if run else 0,
                   'pending': len(run.pending) if run else 0,
                   'ready': run.ready if run else False,
                   'waiting_for': '; '.join(run.waiting) if run else '',

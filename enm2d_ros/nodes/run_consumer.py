@@ -8,9 +8,10 @@ every planned sample handled, or the generator's 'ended'/'aborted' with every pu
 sample handled. A node that cannot go on reports the reason with :meth:`fail`; the
 generator aborts the run with it.
 
-Used by the dynamics, the criteria node and the loop participant
-(nodes/active_head_restraint.py). The recorder keeps its own: its readiness follows other
-consumers' topics and it records before, across and after runs.
+Used by the dynamics, the criteria node, the loop participant
+(nodes/active_head_restraint.py) and the recorder (whose ``ready`` follows the other
+consumers' topics, and which records before, across and after runs; it turns reporting off
+with :attr:`RunConsumer.enabled` when it is not a flow-control consumer).
 """
 
 import dataclasses
@@ -48,22 +49,38 @@ class RunConsumer:
         handled too, as an ended one (a sample consumer: nothing in flight is left
         unaccounted). False: it is over at the announcement (a node that does not count T1
         samples, such as a loop participant answering states).
+    end_on_count : bool
+        True: the run is over once ``n_planned`` samples are handled, even before the
+        generator's 'ended' arrives. False: only at the announcement (the recorder, which
+        records the announcement itself).
+    on_progress : callable(node name, handled, failure reason), optional
+        Called for every progress report of the current run by any node (this one's
+        included), with the reason ('' = none) when that node cannot go on: how a node
+        learns that the dynamics it follows failed, from the run protocol itself.
     """
 
     def __init__(self, node, node_name, on_start, on_end=None, ready=None, every_n=16,
-                 count_all=False):
+                 count_all=False, on_progress=None, end_on_count=True):
         self.node = node
         self.count_all = count_all
+        self.end_on_count = end_on_count
         self.on_start = on_start
         self.on_end = on_end
         self.ready = ready or (lambda: True)
         self.reporter = flow_control.ProgressReporter(node_name, every_n=every_n)
+        self.enabled = True
+        """False: take part in runs without publishing progress (not a flow-control
+        consumer; the generator does not wait for this node)."""
         self.run = None
         self.ended = None
         self.over = False
         self.progress_pub = node.create_publisher(Header, flow_control.PROGRESS_TOPIC,
                                                   qos.PROGRESS_QOS)
         node.create_subscription(DiagnosticArray, RUN_TOPIC, self._on_run, qos.RUN_QOS)
+        self.on_progress = on_progress
+        if on_progress is not None:
+            node.create_subscription(Header, flow_control.PROGRESS_TOPIC, self._on_progress,
+                                     qos.PROGRESS_QOS)
         node.create_timer(ACK_PERIOD_S, self.ack)
 
     @property
@@ -86,6 +103,12 @@ class RunConsumer:
             self.ended = announcement
         self._check_end()
 
+    def _on_progress(self, msg):
+        parsed = flow_control.parse_progress_tag(msg.frame_id)
+        if parsed is None or self.run is None or parsed[1] != self.run.run_id:
+            return
+        self.on_progress(parsed[0], parsed[2], flow_control.split_failure(msg.frame_id)[1])
+
     def handled(self, stamp_ns):
         """Count one handled sample of the current run (report when due, check the end)."""
         if self.reporter.handled_sample(stamp_ns):
@@ -100,7 +123,7 @@ class RunConsumer:
     def ack(self):
         """Publish the latest progress (the first, 'ready', only once :attr:`ready` holds)."""
         reporter = self.reporter
-        if not reporter.active():
+        if not self.enabled or not reporter.active():
             return
         if reporter.handled == 0 and not reporter.failure and not self.ready():
             return
@@ -111,7 +134,7 @@ class RunConsumer:
         if self.run is None or self.over:
             return
         handled = self.reporter.handled
-        if self.ended is None and handled >= self.run.n_planned:
+        if self.ended is None and self.end_on_count and handled >= self.run.n_planned:
             self.ended = dataclasses.replace(self.run, state='ended',
                                              published=self.run.n_planned)
         if self.ended is None or (handled < self.ended.published
