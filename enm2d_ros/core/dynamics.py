@@ -571,13 +571,14 @@ def output_row(par, t_s, y, t1, wrench, row, mass, force, geo, qdd, with_dynamic
     return True
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline='always')
 def _chain_outputs(par, y, t1, th_t1, om_t1, fx, fz, my, qdd, geo, n, row):
     """Write the chain's channels (poses, head, OC load and kinematics, T1).
 
     The OC load is Newton-Euler on the head with the computed accelerations, the external
     wrench and, in contact, the restraint's force. Returns (kinetic energy, gravity
-    potential), J.
+    potential), J. Inlined into :func:`output_row` (numba IR), like joints.write_outputs:
+    as calls they cost every output row their argument passing.
     """
     gravity_mps2 = par[P_GRAVITY]
     dd = y[NQ_MAX + 8] if n == 9 else 0.0

@@ -502,9 +502,23 @@ def mark_reusable(ws, wrench):
     reuse[3] = wrench[2]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline='always')
 def _contact_prepare(geo, hg, gen0, kappa, wfac, n, cw, tmp):
     """Set up the rank-2 update of W by the contact (after :func:`_factor_w`).
+
+    Out of contact ``cw[4, 0] = 0`` and W is used as it is; this test is inlined into
+    :func:`rosw_step` (a run without a restraint pays no call), the update itself is
+    :func:`_contact_update`.
+    """
+    cw[4, 0] = 0.0
+    if geo[contact.CROW, contact.C_ACTIVE] == 0.0:
+        return True
+    return _contact_update(geo, hg, gen0, kappa, wfac, n, cw, tmp)
+
+
+@njit(cache=True, _nrt=False)
+def _contact_update(geo, hg, gen0, kappa, wfac, n, cw, tmp):
+    """Update W by the contact, rank 2, while in contact (:func:`_contact_prepare`).
 
     In contact, the contact adds ``U C U^T`` to W, ``U = [J_n, J_t]`` (generalized forces of
     unit normal and tangential forces at the contact point, elements/contact.py) and
@@ -512,12 +526,8 @@ def _contact_prepare(geo, hg, gen0, kappa, wfac, n, cw, tmp):
     c_n = d_hc F_s, friction damping c_t = mu F_n / v_eps sech^2). Woodbury keeps the solve
     O(n): ``W'^-1 b = x - Z H U^T x`` with ``x = W^-1 b``, ``Z = W^-1 U`` (two solves here)
     and ``H = (I + C U^T Z)^-1 C`` (2 x 2). Returns False if ``I + C U^T Z`` is singular.
-    Out of contact ``cw[4, 0] = 0`` and W is used as it is.
     """
     crow = contact.CROW
-    cw[4, 0] = 0.0
-    if geo[crow, contact.C_ACTIVE] == 0.0:
-        return True
     for col in range(2):
         for k in range(n):
             value = geo[k, contact.J_N + col]
@@ -551,9 +561,14 @@ def _contact_prepare(geo, hg, gen0, kappa, wfac, n, cw, tmp):
     return True
 
 
-@njit(cache=True, _nrt=False, inline='always')
+@njit(cache=True, _nrt=False)
 def _contact_k_times(cw, x, n, out):
-    """Out += K_c x with the contact stiffness ``K_c = k_n J_n J_n^T`` (natural order)."""
+    """Out += K_c x with the contact stiffness ``K_c = k_n J_n J_n^T`` (natural order).
+
+    Called, not inlined, like :func:`_contact_correct`: inlined, their loops made
+    :func:`_stage_solve` too large for LLVM to specialise its solver-order loops for n = 9,
+    which cost every stage of a run without a restraint ~240 instructions (docs/core.md).
+    """
     dot = 0.0
     for k in range(n):
         dot += cw[0, k] * x[k]
@@ -562,9 +577,12 @@ def _contact_k_times(cw, x, n, out):
         out[k] += scale * cw[0, k]
 
 
-@njit(cache=True, _nrt=False, inline='always')
+@njit(cache=True, _nrt=False)
 def _contact_correct(cw, n, xs):
-    """Apply the Woodbury correction to a solve ``xs = W^-1 b`` (solver order)."""
+    """Apply the Woodbury correction to a solve ``xs = W^-1 b`` (solver order).
+
+    Called, not inlined: see :func:`_contact_k_times`.
+    """
     un = 0.0
     ut = 0.0
     for k in range(n):
@@ -577,12 +595,13 @@ def _contact_correct(cw, n, xs):
         xs[p] -= cw[2, p] * y1 + cw[3, p] * y2
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline='always')
 def finish_step(par, y, th_t1, geo):
     """End of a step (and the start of a run): update the elements' carried states, check.
 
     The contact raises its largest penetration so far (for the unloading branch of a
     tabulated law) from the new state; ``geo`` is scratch. Returns :func:`check_state`.
+    Inlined into its callers, so that a run without a restraint pays one test, not a call.
     """
     if par[contact.P_ON] != 0.0:
         body_vectors(par, y, geo)

@@ -250,16 +250,22 @@ def _geometry(par, y, th_t1, geo):
     return qx, qz, cx, cz, gx, gz, dist
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline='always')
 def evaluate(par, y, th_t1, om_t1, n, geo):
     """Contact force on the head at this state; results in ``geo[CROW]`` and the Jacobians.
 
     Body vectors must be in ``geo`` (dynamics.body_vectors). Without a restraint only
-    ``geo[CROW, C_ACTIVE] = 0`` is written.
+    ``geo[CROW, C_ACTIVE] = 0`` is written: this test is inlined into the caller, so a run
+    without a restraint pays no call (:func:`_evaluate` is the contact itself).
     """
     geo[CROW, C_ACTIVE] = 0.0
-    if par[P_ON] == 0.0:
-        return
+    if par[P_ON] != 0.0:
+        _evaluate(par, y, th_t1, om_t1, n, geo)
+
+
+@njit(cache=True, _nrt=False)
+def _evaluate(par, y, th_t1, om_t1, n, geo):
+    """Evaluate the contact of :func:`evaluate` with a restraint present (``P_ON != 0``)."""
     qx, qz, cx, cz, gx, gz, dist = _geometry(par, y, th_t1, geo)
     rho = par[P_RHO]
     delta = par[P_RHEAD] + rho - dist

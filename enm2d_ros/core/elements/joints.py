@@ -142,12 +142,13 @@ def spring_energy(par, i, rot_rad):
     return a * (math.expm1(b * x) / b - x) / factor
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline='always')
 def add_forces(par, y, th_t1, om_t1, force, geo):
     """Add the joint torques to the generalized forces; store each tangent stiffness.
 
     The spring tangent stiffness of joint i goes to ``geo[i, 14]`` (N*m/rad), read by the
-    integrator's W-matrix.
+    integrator's W-matrix. Inlined into dynamics.forces (numba IR): as a call it cost the
+    hot path its argument passing on every stage.
     """
     for i in range(NJ):
         lower_rate = om_t1 if i == 0 else y[NQ_MAX + i - 1]
@@ -161,7 +162,7 @@ def add_forces(par, y, th_t1, om_t1, force, geo):
             force[i - 1] -= tau
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline='always')
 def write_outputs(par, y, th_t1, om_t1, row):
     """Write the joint channels; return the joints' spring energy (preload included), J."""
     espring = 0.0
