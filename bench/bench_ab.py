@@ -20,12 +20,14 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
 
 PROBE = r"""
 import json, os, sys, time
-import numpy as np
 sys.path.insert(0, os.environ['AB_ROOT'])
+sys.path.insert(1, os.environ['AB_BENCH'])
+from core_workloads import stepper_replay, variants
 from enm2d_ros.core.parameters import load_model
 from enm2d_ros.core.pulses import lab_standin_pulse
 from enm2d_ros.core.simulate import Stepper, simulate, simulate_many
@@ -58,29 +60,15 @@ for name, unit in (('v1', 'rad'), ('v5b', 'rad'), ('v5b', 'deg')):
         fig[f'run {name} {unit} dt {dt * 1e3:g} ms [ms]'] = 1e3 * best(
             lambda: simulate(mdl, LAB, 0.3, 1e-3, dt_s=dt), 6 * REP)
 base = model('v5b', spring_angle_unit='rad')
-names = base.design_variable_names()
-rng = np.random.default_rng(1)
-values = base.values(names)
-models = [base.with_values(dict(zip(names, values * rng.uniform(0.75, 1.25, len(names)))))
-          for _ in range(200)]
+models = variants(base, 200)
 for dt in (2e-3, 1e-3):
     for label, channels in (('kinematic', ['head_angle_rad', 'oc_x_m', 'oc_z_m']),
                             ('loads', ['head_angle_rad', 'oc_fx_sae_n'])):
         wall = best(lambda: simulate_many(models, LAB, 0.3, dt, dt_s=dt, channels=channels,
                                           on_failure='nan'), REP)
         fig[f'batch {label} dt {dt * 1e3:g} ms [CPU ms per sim]'] = 1e3 * wall / len(models)
-t = np.arange(3001) * 1e-4
-s = LAB.sample(t)
-stepper = Stepper(base, dt_max_s=0.5e-3)
-
-
-def steps():
-    stepper.reset(0.0, s.pos[0], s.vel[0], s.acc[0])
-    for k in range(1, t.shape[0]):
-        stepper.advance(t[k], s.pos[k], s.vel[k], s.acc[k])
-
-
-fig['stepper advance [us]'] = best(steps, REP) / 3000 * 1e6
+fig['stepper advance [us]'] = best(stepper_replay(Stepper(base, dt_max_s=0.5e-3), LAB),
+                                   REP) / 3000 * 1e6
 print(json.dumps(fig))
 """
 
@@ -94,7 +82,7 @@ def export(rev, target):
 
 def probe(root, cache, rep):
     """Run the timing probe on the tree at ``root``; return its figures."""
-    env = dict(os.environ, AB_ROOT=root, AB_REP=str(rep), NUMBA_CACHE_DIR=cache,
+    env = dict(os.environ, AB_ROOT=root, AB_BENCH=HERE, AB_REP=str(rep), NUMBA_CACHE_DIR=cache,
                PYTHONPATH=root)
     done = subprocess.run([sys.executable, '-c', PROBE], env=env, check=True,
                           capture_output=True, text=True)
