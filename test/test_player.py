@@ -241,3 +241,51 @@ def test_bad_bags_are_refused_naming_the_file(ros_processes, ros_probe, value_ba
     assert player.wait(timeout_s=60) == 0, player.output()
     ros_probe.spin_until(lambda: len(values) >= N_VALUES, 10, what='recovered values')
     assert [m.data for m in values] == [float(k) for k in range(N_VALUES)]
+
+
+def test_a_consumers_failure_report_aborts_the_pass(ros_processes, ros_probe, tmp_path):
+    """A consumer that cannot go on ('!<reason>' on /enm2d/progress) aborts the pass at once.
+
+    Issue 13: the player ignored failure reports and waited for the stall timeout (here
+    60 s, far beyond the test's wait); through nodes/run_source.py it aborts as the
+    generator does, with the consumer's reason.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray
+    from std_msgs.msg import Header
+
+    from enm2d_ros.bags.convert import t1_motion_message
+    from enm2d_ros.nodes import flow_control, qos
+    from enm2d_ros.nodes.run_protocol import RUN_TOPIC, RunAnnouncement
+    path = tmp_path / 't1'
+    with BagWriter(path) as bag:
+        bag.add_topic('/enm2d/t1_motion', 'trajectory_msgs/msg/JointTrajectory',
+                      make_qos(depth=1000))
+        for k in range(200):
+            bag.write('/enm2d/t1_motion', T0_NS + k * 1_000_000,
+                      t1_motion_message(T0_NS + k * 1_000_000, [0.0] * 3, [0.0] * 3, [0.0] * 3))
+    runs = []
+    ros_probe.node.create_subscription(
+        DiagnosticArray, RUN_TOPIC,
+        lambda m: runs.extend(filter(None, [RunAnnouncement.from_msg(m)])), qos.RUN_QOS)
+    progress = ros_probe.publisher(Header, flow_control.PROGRESS_TOPIC, qos.PROGRESS_QOS)
+    player = ros_processes.start_python('player_failure', node_args(
+        'player', bag=str(path), rate=0.0, flow_control__consumers=['fake_consumer'],
+        flow_control__stall_timeout_s=60.0))
+    ros_probe.spin_until(lambda: runs and runs[-1].state == 'running', 30,
+                         what='the running announcement', process=player)
+    run_id = runs[-1].run_id
+    assert runs[-1].consumers == 'fake_consumer' and runs[-1].n_planned == 200
+    ros_probe.wait_for_subscriber(flow_control.PROGRESS_TOPIC, 30, process=player)
+    _spin_for(ros_probe, 0.3)   # the progress publisher matched before the first report
+    start = time.monotonic()
+    progress.publish(Header(frame_id=flow_control.progress_tag('fake_consumer', run_id, 0)))
+    progress.publish(Header(frame_id=flow_control.progress_tag(
+        'fake_consumer', run_id, 0, failure='sample 0 rejected')))
+    ros_probe.spin_until(lambda: runs[-1].state != 'running', 20,
+                         what='the end of the run', process=player)
+    assert time.monotonic() - start < 20.0
+    assert runs[-1].run_id == run_id and runs[-1].state == 'aborted', runs[-1]
+    assert runs[-1].reason == 'fake_consumer cannot go on: sample 0 rejected'
+    assert runs[-1].published <= 64       # the window: nothing past it without credit
+    assert ros_processes.stop(player) == 0, player.output()
+    assert 'pass 1 aborted' in player.output() and 'sample 0 rejected' in player.output()

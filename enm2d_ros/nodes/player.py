@@ -15,7 +15,9 @@ the bag is a run: the player announces it on ``/enm2d/run`` (its recorded sample
 and first stamp, the number of T1 samples), waits until every node of
 ``flow_control.consumers`` has reported ready, keeps at most ``flow_control.window`` T1
 samples unhandled by the slowest of them -- as the pulse generator does -- and announces
-the end once all are handled. So a recorded run's T1 motion drives the dynamics node again,
+the end once all are handled; a consumer's failure report (it cannot go on) aborts the pass
+with its reason. That source side of the run protocol is nodes/run_source.py, shared with
+the pulse generator. So a recorded run's T1 motion drives the dynamics node again,
 losslessly at any rate, and the dynamics reproduces the recorded outputs.
 
 The whole bag is read once before anything is published: a truncated, corrupted or
@@ -32,7 +34,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Header
 from std_srvs.srv import SetBool, Trigger
 
 from enm2d_ros.bags.cdr import header_stamp_ns
@@ -41,11 +42,12 @@ from enm2d_ros.bags.reader import BagReader
 from enm2d_ros.bags.topics import CLOCK_TOPIC
 from enm2d_ros.core.conventions import NS_PER_S
 from enm2d_ros.core.errors import BagError, Enm2dError, InputDataError, ParameterError
-from enm2d_ros.nodes import bag_topics, conversions, flow_control, qos
+from enm2d_ros.nodes import bag_topics, conversions, qos
 from enm2d_ros.nodes.clean_exit import run_until_stopped
 from enm2d_ros.nodes.list_params import declare_string_lists
 from enm2d_ros.nodes.params import ParamSpec, current, declare_parameters
-from enm2d_ros.nodes.run_protocol import RUN_TOPIC, RunAnnouncement
+from enm2d_ros.nodes.run_protocol import RunAnnouncement
+from enm2d_ros.nodes.run_source import RunSource
 
 NODE_NAME = 'enm2d_player'
 BATCH_MAX = 64
@@ -125,19 +127,17 @@ class _Playlist:
 
 
 class _Pass:
-    """One pass through the bag."""
+    """One pass through the bag (``gated``: announced as a run, T1 stream flow-controlled)."""
 
-    def __init__(self, run_id, window):
+    def __init__(self, run_id, gated):
         self.run_id = run_id
-        self.window = window
+        self.gated = gated
         self.state = 'waiting'
         self.reader = None
         self.messages = None
         self.next = None
         self.published = 0
         self.t1_published = 0
-        self.created_wall = time.monotonic()
-        self.last_progress_wall = self.created_wall
         self.last_clock_ns = None
 
 
@@ -148,12 +148,10 @@ class Player(Node):
         super().__init__(NODE_NAME, **kwargs)
         self.values = declare_parameters(self, PARAMS)
         self.values.update(declare_string_lists(self, LIST_PARAMS))
-        self.run_pub = self.create_publisher(DiagnosticArray, RUN_TOPIC, qos.RUN_QOS)
+        self.source = RunSource(self, lambda reason: self._end_pass('aborted', reason))
         self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, qos.CLOCK_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                               qos.DIAGNOSTICS_QOS)
-        self.create_subscription(Header, flow_control.PROGRESS_TOPIC, self._on_progress,
-                                 qos.PROGRESS_QOS)
         self.create_service(Trigger, '~/start', self._on_start)
         self.create_service(Trigger, '~/stop', self._on_stop)
         self.create_service(SetBool, '~/pause', self._on_pause)
@@ -206,7 +204,7 @@ class Player(Node):
                 f'{len(playlist.plan.topics)} topics at rate {values["rate"]:g}'
                 + (' (as fast as flow control allows)' if values['rate'] == 0 else '')
                 + (f'; run {self.current.run_id} of {playlist.t1_count} T1 samples for '
-                   f'{list(values["flow_control.consumers"])}' if self.current.window else '')
+                   f'{list(values["flow_control.consumers"])}' if self.current.gated else '')
                 + (' [paused]' if self.clock.paused else ''))
         self.get_logger().info(text)
         return text
@@ -228,18 +226,19 @@ class Player(Node):
         values, playlist = self.values, self.playlist
         run_id = max(time.time_ns() // 1_000_000, self.last_run_id + 1)
         self.last_run_id = run_id
-        window = None
-        if playlist.plan.t1_topic and values['announce_run']:
-            window = flow_control.CreditWindow(values['flow_control.consumers'],
-                                               values['flow_control.window'])
-            window.reset(run_id)
-        current_pass = _Pass(run_id, window)
+        current_pass = _Pass(run_id, bool(playlist.plan.t1_topic and values['announce_run']))
         current_pass.reader = BagReader(playlist.path, recover=playlist.recover).open()
         current_pass.messages = current_pass.reader.raw_messages(playlist.plan.topics)
         self.current = current_pass
         self.passes += 1
-        if window is not None:
-            self._announce('running')
+        if current_pass.gated:
+            self.source.begin(
+                RunAnnouncement(run_id=run_id, state='running', n_planned=playlist.t1_count,
+                                published=0, period_ns=playlist.t1_period_ns,
+                                t0_ns=playlist.t1_t0_ns, source=playlist.describe()),
+                values['flow_control.consumers'], values['flow_control.window'],
+                values['flow_control.stall_timeout_s'], values['ready_timeout_s'],
+                playlist.t1_t0_ns)
         if not self._advance():
             raise BagError(self.last_error)
 
@@ -247,13 +246,13 @@ class Player(Node):
         current_pass = self.current
         if current_pass is None:
             return
-        if current_pass.window is not None:
-            self._announce(state, reason)
+        if current_pass.gated:
+            self.source.end(state, self.playlist.t1_t0_ns, reason)
         if current_pass.reader is not None:
             current_pass.reader.close()
         self.current = None
         text = (f'pass {self.passes} {state}: {current_pass.published} messages published'
-                + (f', {current_pass.t1_published} T1 samples' if current_pass.window else '')
+                + (f', {current_pass.t1_published} T1 samples' if current_pass.gated else '')
                 + (f' ({reason})' if reason else ''))
         self.last_summary = text
         # One call site per severity: rclpy refuses a call site whose severity changes.
@@ -264,15 +263,6 @@ class Player(Node):
         if state == 'aborted':
             self.last_error = reason
 
-    def _announce(self, state, reason=''):
-        current_pass, playlist = self.current, self.playlist
-        announcement = RunAnnouncement(
-            run_id=current_pass.run_id, state=state, n_planned=playlist.t1_count,
-            published=current_pass.t1_published, period_ns=playlist.t1_period_ns,
-            t0_ns=playlist.t1_t0_ns, source=playlist.describe(), reason=reason,
-            consumers=','.join(current_pass.window.consumers))
-        self.run_pub.publish(announcement.to_msg(playlist.t1_t0_ns))
-
     # ---------------------------------------------------------------- the main loop
 
     def step(self):
@@ -281,27 +271,22 @@ class Player(Node):
         if current_pass is None:
             return 0.05
         now = time.monotonic()
-        window = current_pass.window
         if current_pass.state == 'waiting':
-            if window is not None and not window.ready():
-                if now - current_pass.created_wall > self.values['ready_timeout_s']:
-                    self._end_pass('aborted', f'consumers not ready after '
-                                              f'{self.values["ready_timeout_s"]:g} s: '
-                                              f'{window.missing()}')
+            if current_pass.gated and not self.source.wait_ready(now):
                 return 0.01
             current_pass.state = 'playing'
-            current_pass.last_progress_wall = now
             if current_pass.next is not None:
                 self.clock.start(current_pass.next.t_ns, now)
         if current_pass.state == 'playing':
             return self._play_some(current_pass, now)
-        if window is None or window.all_handled():
+        if not current_pass.gated or self.source.window.all_handled():
             self._pass_done()
             return 0.0
-        return self._check_stall(current_pass, now, 0.002)
+        self.source.check_stall(now)
+        return 0.002
 
     def _play_some(self, current_pass, now):
-        plan, window = self.playlist.plan, current_pass.window
+        plan, gated, window = self.playlist.plan, current_pass.gated, self.source.window
         for _ in range(BATCH_MAX):
             message = current_pass.next
             if message is None:
@@ -311,12 +296,13 @@ class Player(Node):
             if now < due:
                 return min(max(due - now - 0.0003, 0.0), 0.05)
             is_t1 = message.topic == plan.t1_topic
-            if is_t1 and window is not None and window.credit() <= 0:
-                return self._check_stall(current_pass, now, 0.001)
+            if is_t1 and gated and window.credit() <= 0:
+                self.source.check_stall(now)
+                return 0.001
             self._publish(current_pass, message)
             if is_t1:
                 current_pass.t1_published += 1
-                if window is not None:
+                if gated:
                     window.on_published()
             if not self._advance():
                 return 0.0
@@ -347,14 +333,6 @@ class Player(Node):
             return False
         return True
 
-    def _check_stall(self, current_pass, now, timeout_s):
-        if now - current_pass.last_progress_wall > self.values['flow_control.stall_timeout_s']:
-            self._end_pass('aborted', f'no progress for '
-                                      f'{self.values["flow_control.stall_timeout_s"]:g} s; '
-                                      f'handled {current_pass.window.handled()} of '
-                                      f'{current_pass.t1_published} published')
-        return timeout_s
-
     def _pass_done(self):
         self._end_pass('ended')
         if self.values['loop']:
@@ -367,12 +345,6 @@ class Player(Node):
             self.done = True
 
     # ---------------------------------------------------------------- callbacks
-
-    def _on_progress(self, msg):
-        current_pass = self.current
-        if current_pass is not None and current_pass.window is not None and \
-                current_pass.window.on_progress(msg.frame_id):
-            current_pass.last_progress_wall = time.monotonic()
 
     def _on_start(self, request, response):
         if self.current is not None:
@@ -416,12 +388,12 @@ class Player(Node):
                   'passes': self.passes, 'last_summary': self.last_summary,
                   'last_error': self.last_error}
         if current_pass is not None:
-            values.update({'run_id': current_pass.run_id if current_pass.window else 0,
+            values.update({'run_id': current_pass.run_id if current_pass.gated else 0,
                            'published': current_pass.published,
                            'of': self.playlist.message_count,
                            't1_published': current_pass.t1_published})
-            if current_pass.window is not None:
-                values['in_flight'] = current_pass.window.in_flight()
+            if current_pass.gated:
+                values.update(self.source.diagnostics())
         level = 'ERROR' if self.last_error else 'OK'
         status = conversions.diagnostic_status(f'{NODE_NAME}: playback', level,
                                                self.last_error or values['state'], values)
@@ -435,7 +407,7 @@ class Player(Node):
         if self.current is not None:
             self._end_pass('aborted', f'player stopped ({signal_name or "shutdown"})')
         # What was published reaches its reliable subscribers before the writers go away.
-        for publisher in [self.run_pub] + [p for p, _ in self.publishers_by_topic.values()]:
+        for publisher in [self.source.run_pub] + [p for p, _ in self.publishers_by_topic.values()]:
             publisher.wait_for_all_acked(Duration(seconds=1.0))
         return 0
 

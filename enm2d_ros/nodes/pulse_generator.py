@@ -4,7 +4,9 @@ Publishes ``/enm2d/t1_motion`` (trajectory_msgs/JointTrajectory: joints t1_x, t1
 t1_pitch; one point with positions, velocities, accelerations; header stamp = sample time),
 ``/enm2d/run`` (run announcements, nodes/run_protocol.py), ``/diagnostics`` and, when
 ``publish_clock`` is set, ``/clock``. Subscribes ``/enm2d/progress`` (flow control,
-nodes/flow_control.py). Services ``~/start`` and ``~/reset`` (std_srvs/Trigger).
+nodes/flow_control.py). Services ``~/start`` and ``~/reset`` (std_srvs/Trigger). The run
+protocol's source side (announcements, readiness, stalls, consumers' failures) is
+nodes/run_source.py, shared with the player; this node holds the samples and the pacing.
 
 At ``real_time_factor`` 0 it publishes as fast as the slowest consumer handles samples,
 never more than ``flow_control.window`` ahead of it: nothing is dropped. At a factor r > 0
@@ -22,7 +24,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Header
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
@@ -32,9 +33,10 @@ from enm2d_ros.core.errors import Enm2dError, ParameterError
 from enm2d_ros.core.pulses import make_pulse, parse_pulse_spec
 from enm2d_ros.core.seat.motion import SeatT1Motion
 from enm2d_ros.core.t1_motion import SampledT1Motion, SeatRideMotion, TabulatedT1Motion
-from enm2d_ros.nodes import conversions, flow_control, loop_protocol, qos
+from enm2d_ros.nodes import conversions, loop_protocol, qos
 from enm2d_ros.nodes.params import ParamSpec, current, declare_parameters
-from enm2d_ros.nodes.run_protocol import RUN_TOPIC, RunAnnouncement
+from enm2d_ros.nodes.run_protocol import RunAnnouncement
+from enm2d_ros.nodes.run_source import RunSource
 from enm2d_ros.nodes.spinning import run_node
 
 NODE_NAME = 'enm2d_pulse_generator'
@@ -167,8 +169,6 @@ class _Run:
         self.rtf = rtf
         self.state = 'waiting'
         self.start_wall = None
-        self.created_wall = time.monotonic()
-        self.last_progress_wall = time.monotonic()
         self.lateness_s = []
         self.missed = 0
         period_s = (stamps_ns[1] - stamps_ns[0]) / NS_PER_S if len(stamps_ns) > 1 else 0.0
@@ -191,25 +191,18 @@ class PulseGenerator(Node):
         self.values = declare_parameters(self, PARAMS, extra_check=_check_combination)
         self.t1_pub = self.create_publisher(JointTrajectory, T1_TOPIC, qos.STREAM_QOS,
                                             event_callbacks=qos.STREAM_PUB_EVENTS)
-        self.run_pub = self.create_publisher(DiagnosticArray, RUN_TOPIC, qos.RUN_QOS)
+        self.source = RunSource(self, self.abort_run)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics',
                                               qos.DIAGNOSTICS_QOS)
         self.clock_pub = self.create_publisher(Clock, '/clock', qos.CLOCK_QOS)
-        self.create_subscription(Header, flow_control.PROGRESS_TOPIC, self._on_progress,
-                                 qos.PROGRESS_QOS)
         self.create_service(Trigger, '~/start', self._on_start)
         self.create_service(Trigger, '~/reset', self._on_reset)
-        self.window = flow_control.CreditWindow((), 1)
         self.run = None
         self.run_id = 0
         self.runs_ended = 0
         self.done = False
         self.last_error = ''
         self.pace_timer = None
-        self.progress_received = 0
-        self.progress_ignored = 0
-        self.last_ignored_progress = ''
-        self.last_wait_log = 0.0
         self.create_timer(self.values['diagnostics_period_s'], self._publish_diagnostics)
         if self.values['start_on_launch']:
             ok, message = self.start_run()
@@ -240,18 +233,21 @@ class PulseGenerator(Node):
             self.get_logger().error(f'cannot start a run: {error}')
             return False, str(error)
         self.values = values        # the parameters this run uses
-        self.window = flow_control.CreditWindow(_consumers(values),
-                                                values['flow_control.window'])
-        self.window.reset(run.run_id)
-        self.stall_timeout_s = values['flow_control.stall_timeout_s']
-        self.ready_timeout_s = values['ready_timeout_s']
         self.publish_clock = values['publish_clock']
         self.run = run
-        self._announce('running')
+        self.source.begin(
+            RunAnnouncement(
+                run_id=run.run_id, state='running', n_planned=run.n, published=0,
+                period_ns=run.period_ns, t0_ns=int(run.stamps_ns[0]), source=run.motion_text,
+                participants=loop_protocol.participants_text(_participants(values)),
+                real_time_factor=run.rtf),
+            _consumers(values), values['flow_control.window'],
+            values['flow_control.stall_timeout_s'], values['ready_timeout_s'],
+            int(run.stamps_ns[0]))
         self.get_logger().info(
             f'run {run.run_id}: {run.n} samples at {values["sample_rate_hz"]:g} Hz, '
             f'{duration:g} s of {run.motion_text}; real-time factor '
-            f'{values["real_time_factor"]:g}; waiting for {list(self.window.consumers)}')
+            f'{values["real_time_factor"]:g}; waiting for {list(self.source.window.consumers)}')
         return True, f'run {run.run_id} started'
 
     def abort_run(self, reason):
@@ -281,18 +277,12 @@ class PulseGenerator(Node):
         self.run = None
         if self.values['exit_after_run']:
             # The 'ended' announcement must reach the consumers before this process goes.
-            self.run_pub.wait_for_all_acked(Duration(seconds=5.0))
+            self.source.run_pub.wait_for_all_acked(Duration(seconds=5.0))
             self.done = True
 
     def _announce(self, state, reason=''):
         run = self.run
-        announcement = RunAnnouncement(
-            run_id=run.run_id, state=state, n_planned=run.n, published=run.next,
-            period_ns=run.period_ns, t0_ns=int(run.stamps_ns[0]), source=run.motion_text,
-            reason=reason, consumers=','.join(self.window.consumers),
-            participants=loop_protocol.participants_text(_participants(self.values)),
-            real_time_factor=run.rtf)
-        self.run_pub.publish(announcement.to_msg(int(run.stamps_ns[min(run.next, run.n - 1)])))
+        self.source.end(state, int(run.stamps_ns[min(run.next, run.n - 1)]), reason)
 
     # ---------------------------------------------------------------- the main loop
 
@@ -303,24 +293,10 @@ class PulseGenerator(Node):
             return 0.05
         now = time.monotonic()
         if run.state == 'waiting':
-            matched = self.t1_pub.get_subscription_count()
-            if not self.window.ready() or matched < len(self.window.consumers):
-                if now - self.last_wait_log > 5.0:
-                    self.last_wait_log = now
-                    self.get_logger().info(
-                        f'run {run.run_id}: waiting for {self.window.missing()} '
-                        f'({matched} matched subscriptions of {T1_TOPIC}; '
-                        f'{self.progress_received} progress messages received, '
-                        f'{self.progress_ignored} for another run or node, last '
-                        f'{self.last_ignored_progress!r})')
-                if now - run.created_wall > self.ready_timeout_s:
-                    self.abort_run(f'consumers not ready after {self.ready_timeout_s:g} s: '
-                                   f'{self.window.missing()} not reporting, {matched} '
-                                   f'subscriptions of {T1_TOPIC} matched')
+            if not self.source.wait_ready(now, self.t1_pub.get_subscription_count(), T1_TOPIC):
                 return 0.01
             run.state = 'publishing'
             run.start_wall = time.monotonic()
-            run.last_progress_wall = run.start_wall
             if run.rtf > 0:
                 # Paced: a timer at the sample period publishes what is due. The loop then
                 # spins with one constant timeout (rclpy rebuilds its wait set whenever the
@@ -334,16 +310,18 @@ class PulseGenerator(Node):
                 self._on_pace()     # sample 0 is due now
         if run.state == 'publishing':
             if run.rtf > 0:
-                return self._check_stall(run, now, PACED_SPIN_S) \
-                    if self.window.credit() == 0 else PACED_SPIN_S
+                if self.source.window.credit() == 0:
+                    self.source.check_stall(now)
+                return PACED_SPIN_S
             return self._publish_some(run, now)
-        if self.window.all_handled():
+        if self.source.window.all_handled():
             self._finish_run()
             return 0.0
-        return self._check_stall(run, now, ACK_WAIT_S)
+        self.source.check_stall(now)
+        return ACK_WAIT_S
 
     def _publish_some(self, run, now):
-        credit = self.window.credit()
+        credit = self.source.window.credit()
         published = 0
         while credit > 0 and run.next < run.n:
             if run.rtf > 0:
@@ -369,7 +347,8 @@ class PulseGenerator(Node):
             return 0.0 if wait < 0.0003 else min(wait - 0.0002, 0.05)
         if credit == 0:
             # wait for an acknowledgement: spin_once returns as soon as one is handled
-            return self._check_stall(run, now, ACK_WAIT_S)
+            self.source.check_stall(now)
+            return ACK_WAIT_S
         return 0.0
 
     def _on_pace(self):
@@ -388,36 +367,16 @@ class PulseGenerator(Node):
             gc.enable()
             gc.collect()
 
-    def _check_stall(self, run, now, timeout_s):
-        if now - run.last_progress_wall > self.stall_timeout_s:
-            self.abort_run(f'no progress for {self.stall_timeout_s:g} s; samples handled: '
-                           f'{self.window.handled()} of {run.next} published')
-        return timeout_s
-
     def _publish_sample(self, run, index):
         stamp_ns = int(run.stamps_ns[index])
         # serialized directly: the message t1_sample_to_msg builds (conversions.py)
         self.t1_pub.publish(conversions.t1_sample_bytes(
             stamp_ns, run.pos[index], run.vel[index], run.acc[index]))
-        self.window.on_published()
+        self.source.window.on_published()
         if self.publish_clock:
             self.clock_pub.publish(conversions.clock_bytes(stamp_ns))
 
     # ---------------------------------------------------------------- callbacks
-
-    def _on_progress(self, msg):
-        self.progress_received += 1
-        failure = self.window.failure(msg.frame_id)
-        if failure is not None and self.run is not None:
-            self.abort_run(f'{failure[0]} cannot go on: {failure[1]}')
-            return
-        outcome = self.window.on_progress(msg.frame_id)
-        if outcome == 'advanced':
-            if self.run is not None:
-                self.run.last_progress_wall = time.monotonic()
-        elif outcome == 'ignored':
-            self.progress_ignored += 1
-            self.last_ignored_progress = msg.frame_id
 
     def _on_start(self, request, response):
         response.success, response.message = self.start_run()
@@ -439,9 +398,8 @@ class PulseGenerator(Node):
         level = 'ERROR' if self.last_error else 'OK'
         if run is not None:
             values.update({'published': run.next, 'planned': run.n,
-                           'in_flight': self.window.in_flight(),
-                           'window': self.window.window, 'missed_deadlines': run.missed})
-            values.update({f'handled.{k}': v for k, v in self.window.handled().items()})
+                           'missed_deadlines': run.missed})
+            values.update(self.source.diagnostics())
             if run.missed:
                 level = 'WARN' if level == 'OK' else level
         status = conversions.diagnostic_status(
