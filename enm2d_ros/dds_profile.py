@@ -9,7 +9,9 @@ profile file the user has set already is kept. No ROS import here.
 """
 
 import os
+import sys
 
+from enm2d_ros.core.errors import ParameterError
 from enm2d_ros.resources import config_path
 
 PROFILE_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'
@@ -31,12 +33,19 @@ def use_package_profile(environ=None):
 
     Returns
     -------
-    str
-        The profile file in effect.
+    str or None
+        The profile file in effect; None when the package's file is not installed (a broken
+        install: the node still runs, on Fast DDS's defaults, and a warning says so on
+        stderr; a speed-up is not worth refusing to start for).
     """
     environ = os.environ if environ is None else environ
     if environ.get(PROFILE_ENV):
         return environ[PROFILE_ENV]
-    path = config_path(*PROFILE_FILE)
+    try:
+        path = config_path(*PROFILE_FILE)
+    except ParameterError as error:
+        print(f'enm2d_ros: Fast DDS discovery defaults in use (3 s announcements): {error}',
+              file=sys.stderr, flush=True)
+        return None
     environ[PROFILE_ENV] = path
     return path

@@ -72,3 +72,11 @@ def test_ros_isolated_names_the_same_variable_and_file():
                             os.path.join(REPO, 'config', *dds_profile.PROFILE_FILE))
     env = ros_isolated.isolated_environment(7, base={})
     assert env[dds_profile.PROFILE_ENV] == ros_isolated.DDS_PROFILE
+
+
+def test_a_missing_profile_file_leaves_the_defaults_and_says_so(monkeypatch, capsys):
+    monkeypatch.setattr(dds_profile, 'PROFILE_FILE', ('dds', 'no_such_profile.xml'))
+    environ = {}
+    assert dds_profile.use_package_profile(environ) is None
+    assert dds_profile.PROFILE_ENV not in environ
+    assert 'no_such_profile.xml' in capsys.readouterr().err
