@@ -46,7 +46,7 @@ def _source(ready_timeout_s=10.0, stall_timeout_s=5.0):
     source = RunSource(node, abort)
     source.begin(RunAnnouncement(run_id=3, state='', n_planned=100, published=0,
                                  period_ns=1_000_000, t0_ns=0, source='test'),
-                 CONSUMERS, 8, stall_timeout_s, ready_timeout_s, 0)
+                 CONSUMERS, 8, stall_timeout_s, ready_timeout_s)
     return node, source, aborts
 
 

@@ -237,8 +237,7 @@ class Player(Node):
                                 published=0, period_ns=playlist.t1_period_ns,
                                 t0_ns=playlist.t1_t0_ns, source=playlist.describe()),
                 values['flow_control.consumers'], values['flow_control.window'],
-                values['flow_control.stall_timeout_s'], values['ready_timeout_s'],
-                playlist.t1_t0_ns)
+                values['flow_control.stall_timeout_s'], values['ready_timeout_s'])
         if not self._advance():
             raise BagError(self.last_error)
 

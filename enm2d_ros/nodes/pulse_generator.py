@@ -242,8 +242,7 @@ class PulseGenerator(Node):
                 participants=loop_protocol.participants_text(_participants(values)),
                 real_time_factor=run.rtf),
             _consumers(values), values['flow_control.window'],
-            values['flow_control.stall_timeout_s'], values['ready_timeout_s'],
-            int(run.stamps_ns[0]))
+            values['flow_control.stall_timeout_s'], values['ready_timeout_s'])
         self.get_logger().info(
             f'run {run.run_id}: {run.n} samples at {values["sample_rate_hz"]:g} Hz, '
             f'{duration:g} s of {run.motion_text}; real-time factor '

@@ -65,13 +65,12 @@ class RunSource:
         """True from :meth:`begin` to :meth:`end`."""
         return self.run is not None
 
-    def begin(self, announcement, consumers, window, stall_timeout_s, ready_timeout_s,
-              stamp_ns):
+    def begin(self, announcement, consumers, window, stall_timeout_s, ready_timeout_s):
         """Start the run ``announcement`` describes: gate it by ``consumers``, announce it.
 
         ``announcement`` is a RunAnnouncement; its state, published count and consumers
         are set here. ``window``: most samples in flight beyond the slowest consumer.
-        ``stamp_ns``: the announcement's header stamp.
+        The announcement is stamped with the run's first sample time (``t0_ns``).
         """
         self.window = flow_control.CreditWindow(consumers, window)
         self.window.reset(announcement.run_id)
@@ -80,7 +79,7 @@ class RunSource:
         self.stall_timeout_s = stall_timeout_s
         self.ready_timeout_s = ready_timeout_s
         self.created_wall_s = self.last_progress_wall_s = time.monotonic()
-        self.run_pub.publish(self.run.to_msg(stamp_ns))
+        self.run_pub.publish(self.run.to_msg(self.run.t0_ns))
 
     def end(self, state, stamp_ns, reason=''):
         """Announce the current run ``state`` ('ended' or 'aborted'); then no run is active.
