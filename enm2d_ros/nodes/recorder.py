@@ -131,7 +131,6 @@ class _Run:
     def __init__(self, announcement, outputs_from, outputs):
         self.announcement = announcement
         self.run_id = announcement.run_id
-        self.ended = None
         self.outputs_from = outputs_from
         self.follow = bool(outputs_from)
         self.outputs = tuple(outputs) if outputs_from else ()
@@ -508,7 +507,6 @@ class Recorder(StatusNotes, Node):
     def _run_over(self, ended):
         """RunConsumer's on_end: every published sample handled, or the run aborted."""
         run = self.run
-        run.ended = ended
         if ended.state == 'aborted':
             self._note('WARN', f'run {run.run_id} aborted by its generator: {ended.reason}')
         run.handled_wall = time.monotonic()
@@ -528,7 +526,8 @@ class Recorder(StatusNotes, Node):
         now = time.monotonic()
         final_from = self.values['end.final_from']
         expects_final = (final_from and final_from in run.participants
-                         and run.ended.state == 'ended' and CRITERIA_TOPIC in self.recorded)
+                         and self.consumer.ended.state == 'ended'
+                         and CRITERIA_TOPIC in self.recorded)
         if expects_final and not run.final_seen:
             if now - run.handled_wall < self.values['end.timeout_s']:
                 return
@@ -545,9 +544,8 @@ class Recorder(StatusNotes, Node):
         self.runs_finished += 1
         self.writer.flush()
         self.get_logger().info(
-            f'run {run.run_id} {run.ended.state}: {self.consumer.reporter.handled} samples '
-            'handled in '
-            f'{run.handled_wall - run.start_wall:.3f} s (process CPU '
+            f'run {run.run_id} {self.consumer.ended.state}: {self.consumer.reporter.handled} '
+            f'samples handled in {run.handled_wall - run.start_wall:.3f} s (process CPU '
             f'{run.handled_cpu - run.start_cpu:.3f} s); {self.writer.message_count} messages '
             f'in {self.writer.path} so far (flushed)')
         if self.values['exit_after_run']:

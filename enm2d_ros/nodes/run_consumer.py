@@ -68,9 +68,9 @@ class RunConsumer:
         self.on_end = on_end
         self.ready = ready or (lambda: True)
         self.reporter = flow_control.ProgressReporter(node_name, every_n=every_n)
+        # False: take part in runs without publishing progress (not a flow-control
+        # consumer; the generator does not wait for this node)
         self.enabled = True
-        """False: take part in runs without publishing progress (not a flow-control
-        consumer; the generator does not wait for this node)."""
         self.run = None
         self.ended = None
         self.over = False
