@@ -137,21 +137,25 @@ def test_kernel_equals_brute_force_on_rough_signals(seed):
 
 
 def _unbounded(t, a, windows_s):
-    """Search with the same kernel without the peak bound: every end j."""
+    """Search with the same kernel without the peak bound or floors: every window."""
     from scipy.integrate import cumulative_trapezoid
 
     from enm2d_ros.core.criteria.hic import HicScanner, _scan_windows
     scanner = HicScanner(windows_s)
     _scan_windows(t, cumulative_trapezoid(a, t, initial=0.0), 1, t.size, scanner._limits_s,
-                  scanner._best_value, scanner._best_i, scanner._best_j, t, 0.0, False)
+                  scanner._best_value, scanner._best_i, scanner._best_j, t, 0.0, False,
+                  np.full(len(windows_s), -1.0))
     return scanner.results(t)
 
 
-@pytest.mark.parametrize('record', ['whiplash', 'rough', 'zeros', 'late_peak', 'flat'])
+@pytest.mark.parametrize('record', ['whiplash', 'rough', 'zeros', 'late_peak', 'flat',
+                                    'plateau', 'spike', 'non_uniform'])
 def test_peak_bound_skips_nothing_that_could_win(record):
-    """The offline search skips ends bounded below the best: same values, same windows."""
+    """The offline search skips ends bounded below the best or its floor: same windows."""
     rng = np.random.default_rng(11)
     t = np.arange(3001) * 1e-4
+    if record == 'non_uniform':   # steps of 0.05-0.15 ms: the bounds work in time, not samples
+        t = np.concatenate(([0.0], np.cumsum(rng.uniform(0.5e-4, 1.5e-4, size=3000))))
     if record == 'whiplash':      # a peak, a rebound, a slow tail (the shape the bound exploits)
         a = (6.0 * np.exp(-((t - 0.07) / 0.012) ** 2) + 2.5 * np.exp(-((t - 0.14) / 0.02) ** 2)
              + 0.3 * np.abs(np.sin(40 * t)))
@@ -161,6 +165,13 @@ def test_peak_bound_skips_nothing_that_could_win(record):
         a = np.zeros_like(t)
     elif record == 'late_peak':
         a = 0.2 + 9.0 * np.exp(-((t - 0.27) / 0.005) ** 2)
+    elif record == 'plateau':     # a low, slightly rough plateau: the mean is near the peak
+        a = 2.0 + 3.0 * np.exp(-((t - 0.05) / 0.03) ** 2) + 0.05 * rng.random(t.size)
+    elif record == 'spike':       # one sample far above the rest: HIC15 shorter than its window
+        a = np.full_like(t, 0.5)
+        a[1200] = 400.0
+    elif record == 'non_uniform':
+        a = 4.0 * np.exp(-((t - 0.1) / 0.02) ** 2) + 0.1
     else:
         a = np.full_like(t, 3.0)      # every window of full length ties: the first one wins
     bounded = hic_windows(t, a, (0.015, 0.036))

@@ -38,12 +38,13 @@ def check_time_axis(t_s, where, min_size=2, index='row'):
     if t.ndim != 1 or t.size < min_size:
         raise InputDataError(f'{where}: needs a 1-D time array of at least {min_size} '
                              f'samples, got shape {t.shape}')
-    bad = np.flatnonzero(~np.isfinite(t))
-    if bad.size:
+    if not np.isfinite(t).all():
+        bad = np.flatnonzero(~np.isfinite(t))
         raise InputDataError(f'{where}: non-finite time ({t[bad[0]]!r}) at {index} '
                              f'{int(bad[0])}')
-    bad = np.flatnonzero(np.diff(t) <= 0.0)
-    if bad.size:
+    steps = np.diff(t)
+    if not (steps > 0.0).all():
+        bad = np.flatnonzero(steps <= 0.0)
         k = int(bad[0]) + 1
         if t[k] == t[k - 1]:
             detail = (f'duplicated time: {index}s {k - 1} and {k} are both at '

@@ -13,7 +13,7 @@ import numpy as np
 from enm2d_ros.core.conventions import STANDARD_GRAVITY_MPS2
 from enm2d_ros.core.criteria.config import CriteriaConfig
 from enm2d_ros.core.criteria.filters import cfc_filter
-from enm2d_ros.core.criteria.hic import HicResult, head_resultant_g, hic_windows
+from enm2d_ros.core.criteria.hic import HicResult, head_resultant_g, hic_windows_checked
 from enm2d_ros.core.criteria.nic import (
     NicResult,
     nic_max,
@@ -178,7 +178,8 @@ def evaluate_criteria(inp, config=CriteriaConfig()):
     t = inp.t_s
     channels = conditioned_channels(inp, config)
     head_g = head_resultant_g(channels['head_ax_mps2'], channels['head_az_mps2'])
-    hic15, hic36 = hic_windows(t, head_g, (config.hic15_window_s, config.hic36_window_s))
+    hic15, hic36 = hic_windows_checked(t, head_g,
+                                       (config.hic15_window_s, config.hic36_window_s))
     fx, fz, my = channels['fx_sae_n'], channels['fz_sae_n'], channels['my_sae_nm']
     nkm_values, nkm_case = nkm_series(fx, my, config.nkm_intercepts)
     nkm = nkm_result(t, nkm_values, nkm_case)

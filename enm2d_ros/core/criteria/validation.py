@@ -127,6 +127,8 @@ def _as_float_array(values, name):
 
 
 def _check_finite(x, name, t_s):
+    if np.isfinite(x).all():      # the common case first: half the cost of locating a bad one
+        return
     bad = ~np.isfinite(x)
     if np.any(bad):
         i = int(np.argmax(bad))
