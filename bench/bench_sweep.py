@@ -8,8 +8,9 @@
      threads = cores / workers), warmed up (kernels loaded) before the clock starts; the
      time runs from the first task to the last Parquet part written.
    Target (issue 16): Dask end-to-end >= 0.9 x raw simulate_many. Raw and Dask runs are
-   interleaved ``--repeats`` times: the ratio of each back-to-back pair, their median, and
-   the best of each kind are printed (this machine's speed drifts by up to 1.5x within
+   interleaved ``--repeats`` times (every other pair Dask first), after a small warm-up
+   study: the ratio of each back-to-back pair, their median, and the best of each kind are
+   printed (this machine's speed drifts by up to 1.5x within
    seconds, seen with one single-threaded simulate_many repeated: 14 to 23 ms per run).
 2. Study size: LHS studies of ``--sizes`` runs with the same chunk size; wall time and the
    peak resident memory of the driver plus the workers (psutil, sampled every 0.2 s). The
@@ -234,7 +235,7 @@ def main():
     parser.add_argument('--chunk-size', type=int, default=64)
     parser.add_argument('--sizes', default='512,2048', help='study sizes for wall/memory')
     parser.add_argument('--workers', type=int, default=os.cpu_count() or 1)
-    parser.add_argument('--repeats', type=int, default=2)
+    parser.add_argument('--repeats', type=int, default=6)
     parser.add_argument('--active', action='store_true',
                         help='only: active restraint against passive runs, in process')
     parser.add_argument('--big-study', nargs='?', const=BIG_STUDY_FILE, metavar='STUDY',
@@ -265,10 +266,18 @@ def main():
           f'{time.perf_counter() - start:.1f} s (not in the throughput)')
     try:
         with tempfile.TemporaryDirectory(prefix='bench_sweep_') as tmp:
+            # the driver's first study pays one-off costs (pyarrow imports pandas on its
+            # first array: 0.7 s here), not throughput: a small study first
+            dask_run(client, lab_study(2 * args.chunk_size, args.chunk_size),
+                     os.path.join(tmp, 'warm'))
             sims, crits, dasks = [], [], []
             for rep in range(args.repeats):     # interleaved: the machine is shared
-                sim_rate, crit_rate = raw_throughput(study)
-                summary, _peak = dask_run(client, study, os.path.join(tmp, f'ratio{rep}'))
+                if rep % 2:     # every other pair Dask first: a drift favours neither
+                    summary, _peak = dask_run(client, study, os.path.join(tmp, f'ratio{rep}'))
+                    sim_rate, crit_rate = raw_throughput(study)
+                else:
+                    sim_rate, crit_rate = raw_throughput(study)
+                    summary, _peak = dask_run(client, study, os.path.join(tmp, f'ratio{rep}'))
                 sims.append(sim_rate)
                 crits.append(crit_rate)
                 dasks.append(summary.runs_per_s)

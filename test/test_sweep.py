@@ -9,6 +9,8 @@ import argparse
 import dataclasses
 import os
 import signal
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -30,6 +32,8 @@ from enm2d_ros.sweep.report import write_sweep_report
 from enm2d_ros.sweep.runner import SweepContext, chunk_rows
 from enm2d_ros.sweep.store import ResultStore
 from enm2d_ros.sweep.study import StudyError, load_study, parse_study
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 STUDY = {
     'name': 'test-sweep',
@@ -274,6 +278,51 @@ def test_a_killed_worker_loses_no_row(client, tmp_path):
     assert table.column('run_id').to_pylist() == list(range(12))
     assert sorted(os.listdir(tmp_path / 'out' / 'parts')) == [
         f'chunk-{c:06d}.parquet' for c in range(12)]
+
+
+NUMBA_THREADS_SCRIPT = """
+import numba   # a main module importing numba, as the enm2d command and the benchmarks do
+from distributed import Client
+
+from enm2d_ros.sweep.cluster import local_cluster
+from enm2d_ros.sweep.design import make_design
+from enm2d_ros.sweep.runner import SweepContext, run_chunk
+from enm2d_ros.sweep.study import load_study
+
+
+def threads_after_a_chunk(study):
+    run_chunk(SweepContext.from_study(study), 0, 0, make_design(study).rows(0, 1))
+    return numba.get_num_threads()
+
+
+if __name__ == '__main__':
+    study = load_study('config/studies/quick_severity.yaml')
+    cluster = local_cluster(2)
+    client = Client(cluster)
+    print(sorted(f.result() for f in [client.submit(threads_after_a_chunk, study, pure=False,
+                                                    workers=[w]) for w in client.nthreads()]))
+    client.close()
+    cluster.close()
+    numba.njit(lambda x: x + 1)(1)     # this process's numba still compiles
+"""
+
+
+def test_local_workers_run_numba_on_their_share_of_the_cores(tmp_path):
+    """Each local worker's tasks run numba on cores // workers threads (local_cluster).
+
+    Also when the driver's main module imports numba: a spawned worker re-imports it before
+    the Nanny's env arrives, so numba launched its default (2 threads a worker on 2 cores);
+    and the driver's own numba is left as it was (it refuses a changed thread count).
+    """
+    script = tmp_path / 'driver.py'
+    script.write_text(NUMBA_THREADS_SCRIPT)
+    env = dict(os.environ, PYTHONPATH=REPO)
+    env.pop('NUMBA_NUM_THREADS', None)
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          env=env, cwd=REPO, timeout=180)
+    assert done.returncode == 0, done.stderr[-2000:]
+    share = max(1, (os.cpu_count() or 1) // 2)
+    assert done.stdout.strip().splitlines()[-1] == str([share, share])
 
 
 # ------------------------------------------------------------------ no cluster needed

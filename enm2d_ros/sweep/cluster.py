@@ -10,13 +10,10 @@ resumes from the parts on disk.
 """
 
 import dataclasses
-import io
 import math
 import os
 import sys
 import time
-
-import pyarrow.parquet as pq
 
 from enm2d_ros import __version__
 from enm2d_ros.core.errors import InputDataError
@@ -101,18 +98,23 @@ def local_cluster(workers=None):
 
     ``workers`` defaults to the cores; numba gets ``cores // workers`` threads in each.
     """
+    import dask
     from distributed import LocalCluster
 
     cores = os.cpu_count() or 1
     workers = cores if workers is None else int(workers)
     if workers < 1:
         raise InputDataError(f'--workers must be >= 1, got {workers}')
-    numba_threads = max(1, cores // workers)
-    # 127.0.0.1 only; the scheduler's HTTP port on any free port (8787 may be taken by
-    # another cluster on the machine, which would only earn a warning)
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        host='127.0.0.1', dashboard_address='127.0.0.1:0',
-                        env={'NUMBA_NUM_THREADS': str(numba_threads)})
+    numba_threads = {'NUMBA_NUM_THREADS': str(max(1, cores // workers))}
+    # The variable reaches a worker after its numba import (a spawned worker re-imports the
+    # driver's main module first): run_chunk applies it (runner.apply_numba_threads). Not
+    # Dask's pre-spawn environment, which would set it in this process too, where numba
+    # refuses a changed value at its next compilation. The workers' statistical profiler (a
+    # stack sample every 10 ms, for the dashboard) is off, and so is the dashboard: on 2
+    # cores every thread that wakes up takes time from a worker. 127.0.0.1 only.
+    with dask.config.set({'distributed.worker.profile.enabled': False}):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            host='127.0.0.1', dashboard_address=None, env=numba_threads)
 
 
 def connect(scheduler):
@@ -145,11 +147,6 @@ def check_workers(client):
         raise InputDataError(f'Dask workers run another enm2d_ros version than {__version__}:'
                              f' {wrong}; install the same version on every worker')
     return versions
-
-
-def _failed_runs(data):
-    ok = pq.read_table(io.BytesIO(data), columns=['ok']).column('ok').to_pylist()
-    return sum(1 for value in ok if not value)
 
 
 def run_study(study, out_dir, *, client=None, scheduler=None, workers=None,
@@ -249,7 +246,7 @@ def _compute(client, study, design, bounds, todo, store, progress, on_part):
         if follower is not None:
             flow.add(follower)
         try:
-            data = future.result()
+            data, failed = future.result()
         except Exception as error:  # noqa: BLE001 (a lost or crashed task: report, go on)
             missing.append(chunk)
             progress.stream.write(f'sweep {study.name}: chunk {chunk} not computed: '
@@ -258,7 +255,6 @@ def _compute(client, study, design, bounds, todo, store, progress, on_part):
         finally:
             future.release()
         store.write_part(chunk, data)
-        failed = _failed_runs(data)
         failed_runs += failed
         computed.append(chunk)
         start, stop = bounds[chunk]

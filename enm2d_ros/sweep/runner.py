@@ -2,7 +2,8 @@
 
 :func:`run_chunk` is the Dask task; it needs only its arguments (the
 :class:`SweepContext` carries the base model itself, not its file) and returns the chunk
-as the bytes of one Parquet file. A run is exactly ``simulate()`` followed by
+as the bytes of one Parquet file (and its count of failed runs). A run is exactly
+``simulate()`` followed by
 :func:`evaluate_channels` (``evaluate_criteria(CriteriaInput.from_result(result), config)``
 with the NIC window ended at the run's end of head-restraint contact when there is one, as
 the seat tests do): ``simulate_many`` runs the same compiled function per model, and the
@@ -23,8 +24,10 @@ with ``ok`` false and ``failure_reason``; the other runs of its chunk are unaffe
 """
 
 import dataclasses
+import os
 from dataclasses import replace
 
+import numba
 import numpy as np
 import pyarrow as pa
 
@@ -143,7 +146,8 @@ def evaluate_channels(t_s, channels, config):
 
 def evaluate_run(output, config):
     """Return the contact and criteria dict (CONTACT_KEYS, REPORT_KEYS) of a finished run."""
-    return evaluate_channels(output.t_s, dict(zip(CRITERIA_CHANNELS, output.data.T)), config)
+    channels = np.ascontiguousarray(output.data.T)    # one copy, then a row per channel
+    return evaluate_channels(output.t_s, dict(zip(CRITERIA_CHANNELS, channels)), config)
 
 
 def _simulate(cases, motions, context):
@@ -218,9 +222,30 @@ def rows_table(rows, chunk, factors):
     return pa.Table.from_arrays(columns, schema=schema)
 
 
+def apply_numba_threads():
+    """Run this thread's numba kernels on ``NUMBA_NUM_THREADS`` of the environment (if set).
+
+    numba reads the variable once, on import; a LocalCluster worker gets it from its Nanny
+    after that import (a spawned worker re-imports the driver's main module first, and
+    ``enm2d`` imports numba), so numba had launched its default, the cores: 2 threads per
+    worker on 2 cores, 4 busy threads on 2 cores. ``numba.set_num_threads`` (per thread,
+    at most the threads launched) applies it; where numba read it on import, as on a
+    ``dask worker`` started with it, this changes nothing.
+    """
+    wanted = os.environ.get('NUMBA_NUM_THREADS', '')
+    if wanted.isdigit() and int(wanted) > 0:
+        numba.set_num_threads(min(int(wanted), numba.config.NUMBA_NUM_THREADS))
+
+
 def run_chunk(context, chunk, start, values):
-    """Dask task: runs ``start`` .. ``start + n - 1`` of chunk ``chunk``; Parquet bytes."""
+    """Dask task: runs ``start`` .. ``start + n - 1`` of chunk ``chunk``.
+
+    Returns ``(parquet_bytes, failed_runs)``: the part, and how many of its rows have ``ok``
+    false (the driver counts them for the progress line without reading the part back).
+    """
+    apply_numba_threads()
     n = len(next(iter(values.values())))
     rows = chunk_rows(context, range(start, start + n), values)
-    return table_to_parquet_bytes(rows_table(rows, chunk, context.factors))
+    failed = sum(1 for row in rows if not row['ok'])
+    return table_to_parquet_bytes(rows_table(rows, chunk, context.factors)), failed
 
