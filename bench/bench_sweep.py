@@ -68,8 +68,21 @@ def lab_study(runs, chunk_size):
     return parse_study(raw, path=STUDY_FILE, text=yaml.safe_dump(raw))
 
 
+def cpu_seconds():
+    """Return the CPU time (user + system) of this process and its children (the workers)."""
+    total = 0.0
+    me = psutil.Process()
+    for proc in [me] + me.children(recursive=True):
+        try:
+            times = proc.cpu_times()
+        except psutil.Error:
+            continue
+        total += times.user + times.system
+    return total
+
+
 def raw_throughput(study):
-    """Return (simulate_many runs/s, criteria runs/s) for the study's runs, in process."""
+    """Return (simulate_many runs/s, criteria runs/s, CPU s of simulate_many), in process."""
     design = make_design(study)
     cases = [resolve_case(study.base, {k: design.columns[k][i] for k in study.factor_keys})
              for i in range(design.n_runs)]
@@ -77,17 +90,19 @@ def raw_throughput(study):
     models = [c.model for c in cases]
     simulate_many(models[:2], motion, study.duration_s, study.output_s, dt_s=study.dt_s,
                   channels=CRITERIA_CHANNELS)                      # load the kernels
+    cpu = cpu_seconds()
     start = time.perf_counter()
     batch = simulate_many(models, motion, study.duration_s, study.output_s, dt_s=study.dt_s,
                           channels=CRITERIA_CHANNELS, on_failure='nan')
     sim_s = time.perf_counter() - start
+    cpu = cpu_seconds() - cpu
     start = time.perf_counter()
     for m in range(len(models)):
         columns = {'time_s': batch.t_s}
         columns.update(zip(CRITERIA_CHANNELS, batch.data[m].T))
         evaluate_criteria(CriteriaInput.from_columns(columns), study.criteria)
     crit_s = time.perf_counter() - start
-    return len(models) / sim_s, len(models) / crit_s
+    return len(models) / sim_s, len(models) / crit_s, cpu
 
 
 class PeakMemory:
@@ -130,10 +145,14 @@ def _warm(study):
 
 
 def dask_run(client, study, folder):
-    """Run ``study`` on ``client`` into ``folder``; return (summary, peak bytes)."""
+    """Run ``study`` on ``client`` into ``folder``; return (summary, peak bytes, CPU s).
+
+    The CPU time is that of the driver (client, scheduler, nannies) and the workers.
+    """
+    cpu = cpu_seconds()
     with PeakMemory() as memory:
         summary = run_study(study, folder, client=client, stream=sys.stdout)
-    return summary, memory.peak_bytes
+    return summary, memory.peak_bytes, cpu_seconds() - cpu
 
 
 ACTIVE_STUDY_FILE = os.path.join(HERE, '..', 'config', 'studies', 'active_restraint_seat.yaml')
@@ -213,7 +232,7 @@ def big_study(path, prefix_runs, workers):
                 client.run(_warm, study)
                 load = os.getloadavg()[0]
                 folder = os.path.join(tmp, str(runs))
-                summary, peak = dask_run(client, study, folder)
+                summary, peak, _cpu = dask_run(client, study, folder)
                 parts = os.path.join(folder, 'parts')
                 disk = sum(os.path.getsize(os.path.join(parts, n)) for n in os.listdir(parts))
                 print(f'{study.name}: {runs} runs in {summary.n_chunks} chunks of '
@@ -270,23 +289,29 @@ def main():
             # first array: 0.7 s here), not throughput: a small study first
             dask_run(client, lab_study(2 * args.chunk_size, args.chunk_size),
                      os.path.join(tmp, 'warm'))
-            sims, crits, dasks = [], [], []
+            sims, crits, dasks, cpu_ratios = [], [], [], []
             for rep in range(args.repeats):     # interleaved: the machine is shared
+                folder = os.path.join(tmp, f'ratio{rep}')
                 if rep % 2:     # every other pair Dask first: a drift favours neither
-                    summary, _peak = dask_run(client, study, os.path.join(tmp, f'ratio{rep}'))
-                    sim_rate, crit_rate = raw_throughput(study)
+                    summary, _peak, dask_cpu = dask_run(client, study, folder)
+                    sim_rate, crit_rate, raw_cpu = raw_throughput(study)
                 else:
-                    sim_rate, crit_rate = raw_throughput(study)
-                    summary, _peak = dask_run(client, study, os.path.join(tmp, f'ratio{rep}'))
+                    sim_rate, crit_rate, raw_cpu = raw_throughput(study)
+                    summary, _peak, dask_cpu = dask_run(client, study, folder)
                 sims.append(sim_rate)
                 crits.append(crit_rate)
                 dasks.append(summary.runs_per_s)
+                cpu_ratios.append(raw_cpu / dask_cpu)
                 print(f'repeat {rep}: raw simulate_many ({cores} numba threads) '
                       f'{sim_rate:.1f} runs/s, evaluate_criteria (serial) {crit_rate:.1f} '
-                      f'runs/s, Dask end-to-end {summary.runs_per_s:.1f} runs/s')
+                      f'runs/s, Dask end-to-end {summary.runs_per_s:.1f} runs/s; CPU per '
+                      f'run raw {raw_cpu / args.runs * 1e3:.1f} ms, Dask (driver + workers) '
+                      f'{dask_cpu / args.runs * 1e3:.1f} ms')
             pairs = sorted(d / r for d, r in zip(dasks, sims))
             print(f'pair ratios Dask / raw: {" ".join(f"{p:.2f}" for p in pairs)}; median '
-                  f'{statistics.median(pairs):.2f} (target >= {TARGET_RATIO})')
+                  f'{statistics.median(pairs):.2f} (target >= {TARGET_RATIO}); CPU per run '
+                  f'raw / Dask: median {statistics.median(cpu_ratios):.2f} (the ratio the '
+                  'throughput would have with both cores busy all the time)')
             raw_rate, crit_rate, dask_rate = max(sims), max(crits), max(dasks)
             both = 1.0 / (1.0 / raw_rate + 1.0 / crit_rate)
             print(f'best of {args.repeats}: Dask end-to-end (simulate + criteria + Parquet) '
@@ -297,7 +322,7 @@ def main():
             largest = None
             for size in (int(s) for s in args.sizes.split(',')):
                 big = lab_study(size, args.chunk_size)
-                summary, peak = dask_run(client, big, os.path.join(tmp, f'lhs{size}'))
+                summary, peak, _cpu = dask_run(client, big, os.path.join(tmp, f'lhs{size}'))
                 parts = os.path.join(tmp, f'lhs{size}', 'parts')
                 disk = sum(os.path.getsize(os.path.join(parts, n)) for n in os.listdir(parts))
                 print(f'LHS {size} runs, chunk {args.chunk_size}: {summary.wall_s:.1f} s wall '

@@ -327,6 +327,18 @@ def test_local_workers_run_numba_on_their_share_of_the_cores(tmp_path):
 
 # ------------------------------------------------------------------ no cluster needed
 
+def test_local_cluster_settings_are_dask_settings():
+    """Each key local_cluster sets is one Dask knows (a renamed key would be set unread)."""
+    import dask
+    import distributed  # noqa: F401  (its settings join Dask's on import)
+
+    from enm2d_ros.sweep.cluster import LOCAL_CLUSTER_CONFIG
+
+    for key in LOCAL_CLUSTER_CONFIG:
+        dask.config.get(key)      # KeyError for a key Dask does not have
+
+
+
 @pytest.mark.parametrize('changes, key, why', [
     ({'factors': {'model.B9_C7/T1': {'min': 1, 'max': 2}}}, 'factors.model.B9_C7/T1',
      'not a design variable'),

@@ -109,12 +109,25 @@ def local_cluster(workers=None):
     # The variable reaches a worker after its numba import (a spawned worker re-imports the
     # driver's main module first): run_chunk applies it (runner.apply_numba_threads). Not
     # Dask's pre-spawn environment, which would set it in this process too, where numba
-    # refuses a changed value at its next compilation. The workers' statistical profiler (a
-    # stack sample every 10 ms, for the dashboard) is off, and so is the dashboard: on 2
-    # cores every thread that wakes up takes time from a worker. 127.0.0.1 only.
-    with dask.config.set({'distributed.worker.profile.enabled': False}):
+    # refuses a changed value at its next compilation.
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                             host='127.0.0.1', dashboard_address=None, env=numba_threads)
+
+
+LOCAL_CLUSTER_CONFIG = {
+    'distributed.worker.profile.enabled': False,
+    'distributed.admin.tick.interval': '500ms',
+    'distributed.admin.system-monitor.interval': '2s',
+    'distributed.worker.memory.monitor-interval': '1s',
+}
+"""Dask settings of the LocalCluster (its scheduler, nannies and workers), against Dask's
+defaults of a 10 ms stack sample for the dashboard's profiler (there is no dashboard), an
+event-loop health tick every 20 ms, system metrics every 500 ms and a memory check every
+100 ms. Idle, a cluster of 2 workers took 8.8 % of a core with the defaults and 2.2 % with
+these (the tick alone: 4.6 -> 2.0 % in the driver, 2.1 -> 1.0 % per worker); on 2 cores
+that is time taken from the workers. A blocked event loop is still reported (after 3 s),
+and a worker past its memory limit is still stopped by its nanny, within 1 s."""
 
 
 def connect(scheduler):
