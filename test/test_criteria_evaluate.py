@@ -1,6 +1,8 @@
 """evaluate_criteria, CriteriaInput, the CSV reader and `enm2d criteria`; bad input rejected."""
 
 import json
+import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -15,6 +17,7 @@ from enm2d_ros.core.criteria import (
     CriteriaConfig,
     CriteriaInput,
     evaluate_criteria,
+    evaluate_criteria_many,
     hic,
     nic,
     nkm,
@@ -254,3 +257,91 @@ def test_cli_reports_bad_input_and_exits_2(tmp_path, capsys):
     path.write_text('time_s,head_cg_ax_mps2\n0,1\n')
     assert main(['criteria', str(path)]) == 2
     assert 'missing column(s)' in capsys.readouterr().err
+
+
+# ------------------------------------------------- several records at once (sweep chunks)
+
+def _records(n=4, contact=False):
+    records = [synthetic_columns(seed=seed) for seed in range(n)]
+    if contact:           # a contact phase of its own in each record
+        for k, rec in enumerate(records):
+            t = rec['time_s']
+            rec['contact_active'] = ((t >= 0.05 + 0.01 * k) & (t <= 0.12 + 0.005 * k)) * 1.0
+    return records
+
+
+def _block(records):
+    """Return (data, channels) of the records, as simulate_many's BatchResult holds them."""
+    channels = [c for c in records[0] if c != 'time_s'] + ['head_cg_theta_rad']
+    data = np.stack([np.column_stack([rec[c] for c in channels[:-1]]
+                                     + [np.full(rec['time_s'].size, np.nan)])
+                     for rec in records])       # a channel the criteria do not use: ignored
+    return data, channels
+
+
+def _same_report(a, b):
+    assert a.to_dict() == b.to_dict()        # exact, not approximate
+    for field in ('head_resultant_g', 'nkm', 'nkm_case', 'nij', 'v_rel_mps', 'nic_m2ps2'):
+        assert np.array_equal(getattr(a.signals, field), getattr(b.signals, field))
+
+
+@pytest.mark.parametrize('config', [
+    CriteriaConfig(), CriteriaConfig(nic_velocity_source='given'),
+    CriteriaConfig(filter_enabled=True), CriteriaConfig(nic_contact_time_s=0.08)],
+    ids=['integrate', 'given velocities', 'filtered', 'contact time'])
+def test_many_records_equal_one_at_a_time(config):
+    records = _records(contact=True)
+    times = [0.09, None, 0.1, 0.11]
+    many = evaluate_criteria_many(records[0]['time_s'], *_block(records), config, times)
+    for rec, time_s, report in zip(records, times, many):
+        one = evaluate_criteria(CriteriaInput.from_columns(rec), config if time_s is None
+                                else replace(config, nic_contact_time_s=time_s))
+        _same_report(report, one)
+
+
+def test_many_records_without_nic_channels_or_contact_times():
+    records = [{k: v for k, v in rec.items() if k[:2] not in ('t1', 'oc') or 'sae' in k}
+               for rec in _records(3)]
+    many = evaluate_criteria_many(records[0]['time_s'], *_block(records))
+    for rec, report in zip(records, many):
+        assert report.nic is None
+        _same_report(report, evaluate_criteria(CriteriaInput.from_columns(rec)))
+
+
+def _drop(name):
+    def change(data, channels):
+        k = channels.index(name)
+        return np.delete(data, k, axis=2), channels[:k] + channels[k + 1:]
+    return change
+
+
+def _set(name, where, value):
+    def change(data, channels):
+        data[where + (channels.index(name),)] = value
+        return data, channels
+    return change
+
+
+@pytest.mark.parametrize('change, message', [
+    (_drop('oc_my_sae_nm'), 'missing column(s): oc_my_sae_nm'),
+    (_set('oc_fz_sae_n', (2, 17), np.nan),
+     'record 2: channel fz_sae_n (column oc_fz_sae_n) has a non-finite value (nan) at sample 17'),
+    (lambda data, channels: (data[:, :-1], channels),
+     'the records must have shape (records >= 1, 3001 samples, 11 channels), got (4, 3000, 11)'),
+    (lambda data, channels: (data[:0], channels), 'got (0, 3001, 11)'),
+    (_drop('oc_vx_mps'), 't1_vx_mps is given without oc_vx_mps'),
+    (_set('contact_active', (1, 600), 0.5),
+     'record 1: channel contact_active: sample 600 (t = 0.06 s) is 0.5'),
+])
+def test_bad_block_is_rejected_naming_the_record_and_channel(change, message):
+    records = _records(contact=True)
+    data, channels = change(*_block(records))
+    with pytest.raises(InputDataError, match=re.escape(message)):
+        evaluate_criteria_many(records[0]['time_s'], data, channels)
+
+
+def test_one_contact_time_per_record_is_needed():
+    records = _records(2)
+    with pytest.raises(InputDataError, match='nic_contact_times_s has 3 values for 2 records'):
+        evaluate_criteria_many(records[0]['time_s'], *_block(records),
+                               nic_contact_times_s=[None] * 3)

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from enm2d_ros.core.active_restraint import ActiveHeadRestraint, active_restraint_from_dict
+from enm2d_ros.core.errors import InputDataError
 from enm2d_ros.core.loop import output_samples, simulate_closed_loop
 from enm2d_ros.core.parameters import load_model
 from enm2d_ros.core.pulses import make_pulse, parse_pulse_spec
@@ -24,7 +25,16 @@ from enm2d_ros.core.t1_motion import SeatRideMotion
 from enm2d_ros.core.yaml_io import read_yaml
 from enm2d_ros.resources import config_path, restraint_file
 from enm2d_ros.sweep.design import make_design
-from enm2d_ros.sweep.runner import CRITERIA_CHANNELS, SweepContext, chunk_rows, evaluate_channels
+from enm2d_ros.sweep.factors import resolve_case
+from enm2d_ros.sweep.runner import (
+    CRITERIA_CHANNELS,
+    SweepContext,
+    chunk_rows,
+    evaluate_channels,
+    evaluate_outputs,
+    evaluate_run,
+    simulate_cases,
+)
 from enm2d_ros.sweep.store import provenance
 from enm2d_ros.sweep.study import StudyError, parse_study
 
@@ -164,6 +174,30 @@ def test_seat_and_active_restraint_rows_equal_the_closed_loop_on_the_seat_motion
     expected = _expected(study, result)
     assert row['ok'] and {k: row[k] for k in expected} == expected
     assert row['contact_start_s'] is not None
+
+
+def test_a_run_whose_criteria_cannot_be_evaluated_fails_alone():
+    """A chunk's runs are evaluated as one block; one bad run falls back to run by run."""
+    raw = dict(SEAT_STUDY, restraint='passive_default', factors={
+        'restraint.backset_mm': {'levels': [30.0, 60.0, 90.0]}},
+        simulation={'duration_ms': 200, 'output_ms': 0.5})
+    del raw['seat'], raw['criteria']
+    study = parse_study(raw)
+    design = make_design(study)
+    context = SweepContext.from_study(study)
+    values = design.rows(0, design.n_runs)
+    cases = [resolve_case(study.base, {k: values[k][i] for k in study.factor_keys})
+             for i in range(design.n_runs)]
+    outputs = simulate_cases(cases, [cases[0].motion(study.duration_s)] * len(cases), context)
+    good = evaluate_outputs(outputs, study.criteria)
+    assert good == [evaluate_run(output, study.criteria) for output in outputs]
+    assert good[0]['contact_start_s'] is not None        # the block saw the contact
+    outputs[1].data[40, CRITERIA_CHANNELS.index('oc_fz_sae_n')] = np.inf
+    results = evaluate_outputs(outputs, study.criteria)
+    assert isinstance(results[1], InputDataError)
+    assert 'channel fz_sae_n (column oc_fz_sae_n) has a non-finite value (inf) at sample 40' \
+        in str(results[1])
+    assert [results[0], results[2]] == [good[0], good[2]]
 
 
 def test_equal_seats_share_a_motion_key_and_other_seats_do_not():

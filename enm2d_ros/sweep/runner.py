@@ -32,7 +32,12 @@ import numpy as np
 import pyarrow as pa
 
 from enm2d_ros.core.active_restraint import ActiveHeadRestraint
-from enm2d_ros.core.criteria import CriteriaInput, evaluate_criteria, head_restraint_contact
+from enm2d_ros.core.criteria import (
+    CriteriaInput,
+    evaluate_criteria,
+    evaluate_criteria_many,
+    head_restraint_contact,
+)
 from enm2d_ros.core.criteria.inputs import OPTIONAL_COLUMNS, REQUIRED_COLUMNS
 from enm2d_ros.core.errors import Enm2dError
 from enm2d_ros.core.loop import output_samples, simulate_closed_loop
@@ -75,13 +80,20 @@ class SweepContext:
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class RunOutput:
-    """The simulated channels of one run (CRITERIA_CHANNELS) and its status."""
+    """The simulated channels of one run (CRITERIA_CHANNELS) and its status.
+
+    ``data`` is (samples, channels); a run of a ``simulate_many`` call is row ``index`` of
+    the call's (runs, samples, channels) ``batch`` (None for a run of its own), so that the
+    runs of a chunk reach the criteria as one block without a copy.
+    """
 
     t_s: np.ndarray
     data: np.ndarray
     ok: bool
     reason: str
     failure_time_s: float
+    batch: np.ndarray | None = None
+    index: int = 0
 
 
 def _failure_reason(message):
@@ -101,7 +113,8 @@ def simulate_cases(cases, motions, context):
                           context.duration_s, context.output_s, dt_s=context.dt_s,
                           channels=CRITERIA_CHANNELS, on_failure='nan')
     return [RunOutput(batch.t_s, batch.data[j], bool(batch.ok[j]),
-                      _failure_reason(batch.messages[j]), float(batch.failure_time_s[j]))
+                      _failure_reason(batch.messages[j]), float(batch.failure_time_s[j]),
+                      batch.data, j)
             for j in range(len(cases))]
 
 
@@ -128,18 +141,14 @@ def evaluate_channels(t_s, channels, config):
 
     ``channels`` maps channel name -> samples (CRITERIA_CHANNELS; a SimulationResult's
     ``result[name]`` gives the same). With head-restraint contact, the NIC window ends at
-    T-HRC(end), the last sample of the first contact phase (the rear-impact criteria's
-    definition, core/criteria/rear_impact.py); without, at t0 + config.nic_window_s or the
-    study's ``nic_contact_time_ms``.
+    T-HRC(end) (``_contact_row``); without, at t0 + config.nic_window_s or the study's
+    ``nic_contact_time_ms``. The reference of a run's row: a chunk evaluates its runs as
+    one block (:func:`evaluate_outputs`), with the same result.
     """
     inp = CriteriaInput.from_columns(dict(channels, time_s=t_s))   # ignores contact_fn_n
-    contact = head_restraint_contact(inp.t_s, inp.contact_active)
-    row = dict.fromkeys(CONTACT_KEYS)
-    if contact.in_contact:
-        row.update(contact_start_s=contact.t_start_s, contact_end_s=contact.t_end_s,
-                   contact_fn_max_n=float(np.max(channels['contact_fn_n'])))
-        if contact.t_end_s > inp.t_s[0]:
-            config = replace(config, nic_contact_time_s=contact.t_end_s)
+    row, contact_time_s = _contact_row(inp.t_s, inp.contact_active, channels['contact_fn_n'])
+    if contact_time_s is not None:
+        config = replace(config, nic_contact_time_s=contact_time_s)
     row.update(evaluate_criteria(inp, config).to_dict())
     return row
 
@@ -194,20 +203,96 @@ def chunk_rows(context, run_ids, values):
         cases.append(case)
         motions.append(motion_cache[key])
         built.append(i)
-    outputs = _simulate(cases, motions, context)
-    for i, output in zip(built, outputs):
-        row = rows[i]
-        if not output.ok:
-            row['failure_reason'] = f'simulation failed: {output.reason}'
-            row['failure_time_s'] = output.failure_time_s
-            continue
-        try:
-            row.update(evaluate_run(output, context.criteria))
-        except Enm2dError as error:
-            row['failure_reason'] = f'criteria not evaluated: {error}'
-            continue
-        row['ok'] = True
+    finished = []
+    for i, output in zip(built, _simulate(cases, motions, context)):
+        if output.ok:
+            finished.append((i, output))
+        else:
+            rows[i]['failure_reason'] = f'simulation failed: {output.reason}'
+            rows[i]['failure_time_s'] = output.failure_time_s
+    evaluated = evaluate_outputs([output for _, output in finished], context.criteria)
+    for (i, _), result in zip(finished, evaluated):
+        if isinstance(result, Enm2dError):
+            rows[i]['failure_reason'] = f'criteria not evaluated: {result}'
+        else:
+            rows[i].update(result, ok=True)
     return rows
+
+
+def evaluate_outputs(outputs, config):
+    """Return each finished run's contact and criteria dict, or the error that stopped it.
+
+    The runs of one simulate_many call are evaluated in blocks of CRITERIA_BLOCK_RUNS
+    (``evaluate_criteria_many``, equal to :func:`evaluate_run` of each, bit for bit: tested
+    against it); when a block fails a check, run by run, so that only the runs at fault
+    fail. A closed-loop run is a block of one.
+    """
+    results = [None] * len(outputs)
+    groups = {}
+    for k, output in enumerate(outputs):
+        key = id(output) if output.batch is None else id(output.batch)
+        groups.setdefault(key, []).append(k)
+    blocks = [members[b:b + CRITERIA_BLOCK_RUNS] for members in groups.values()
+              for b in range(0, len(members), CRITERIA_BLOCK_RUNS)]
+    for members in blocks:
+        try:
+            block = _evaluate_block([outputs[k] for k in members], config)
+        except Enm2dError:
+            block = []
+            for k in members:
+                try:
+                    block.append(evaluate_run(outputs[k], config))
+                except Enm2dError as error:
+                    block.append(error)
+        for k, result in zip(members, block):
+            results[k] = result
+    return results
+
+
+CRITERIA_BLOCK_RUNS = 16
+"""Runs evaluated as one block. Measured on the LAB LHS design (3,001 samples, 13 channels,
+chunks of 64): 0.55 ms per run in blocks of 8 or 16, 0.69 ms in one block of 64 (its
+channels' strided passes no longer stay in cache) and 0.70 ms run by run."""
+
+
+def _evaluate_block(outputs, config):
+    """Return the rows (CONTACT_KEYS, REPORT_KEYS) of finished runs on one time base."""
+    t_s = outputs[0].t_s
+    batch = outputs[0].batch
+    if batch is None:
+        runs = outputs[0].data[np.newaxis]
+    else:      # rows of one simulate_many call: a copy only when some of its runs failed
+        index = [output.index for output in outputs]
+        first = index[0]
+        runs = (batch[first:first + len(index)] if index == list(range(first, first + len(index)))
+                else batch[index])
+    flags = (runs[:, :, CRITERIA_CHANNELS.index('contact_active')]
+             if 'contact_active' in CRITERIA_CHANNELS else None)
+    force = runs[:, :, CRITERIA_CHANNELS.index('contact_fn_n')]
+    rows, contact_times_s = [], []
+    for k in range(len(outputs)):
+        row, contact_time_s = _contact_row(t_s, None if flags is None else flags[k], force[k])
+        rows.append(row)
+        contact_times_s.append(contact_time_s)
+    for row, report in zip(rows, evaluate_criteria_many(t_s, runs, CRITERIA_CHANNELS, config,
+                                                        contact_times_s)):
+        row.update(report.to_dict())
+    return rows
+
+
+def _contact_row(t_s, contact_active, contact_fn_n):
+    """Return a run's CONTACT_KEYS and the end of its NIC window (None: the config's).
+
+    With head-restraint contact, the NIC window ends at T-HRC(end), the last sample of the
+    first contact phase (the rear-impact criteria's definition, core/criteria/rear_impact.py).
+    """
+    contact = head_restraint_contact(t_s, contact_active)
+    row = dict.fromkeys(CONTACT_KEYS)
+    if not contact.in_contact:
+        return row, None
+    row.update(contact_start_s=contact.t_start_s, contact_end_s=contact.t_end_s,
+               contact_fn_max_n=float(np.max(contact_fn_n)))
+    return row, contact.t_end_s if contact.t_end_s > t_s[0] else None
 
 
 def rows_table(rows, chunk, factors):

@@ -16,6 +16,7 @@ from enm2d_ros.core.criteria.evaluate import (
     CriteriaReport,
     CriteriaSignals,
     evaluate_criteria,
+    evaluate_criteria_many,
 )
 from enm2d_ros.core.criteria.filters import (
     J211_CHANNEL_CLASSES,
@@ -51,7 +52,8 @@ __all__ = [
     'head_restraint_contact', 'REAR_IMPACT_FILTER_CLASSES', 'REAR_IMPACT_KEYS',
     'rear_impact_config', 'RearImpactReport', 'cfc_filter', 'cfc_sos', 'ChannelFilterClasses',
     'CriteriaConfig', 'CriteriaInput', 'CriteriaReport', 'CriteriaSignals',
-    'evaluate_criteria', 'head_resultant_g', 'hic', 'HIC_MPS2_FACTOR', 'hic_windows',
+    'evaluate_criteria', 'evaluate_criteria_many', 'head_resultant_g', 'hic',
+    'HIC_MPS2_FACTOR', 'hic_windows',
     'HicResult', 'J211_CHANNEL_CLASSES', 'load_thresholds', 'nic', 'NicResult', 'nij',
     'NIJ_CASES', 'NijIntercepts', 'NijResult', 'nkm', 'NKM_CASES', 'NkmIntercepts',
     'NkmResult', 'read_criteria_csv', 'REPORT_KEYS', 'StatusLevel', 'StreamingCriteria',

@@ -6,14 +6,16 @@ accelerations are present, NIC; each value gets a status from the threshold tabl
 ``CriteriaReport.to_dict()`` has the stable keys of REPORT_KEYS.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 
 from enm2d_ros.core.conventions import STANDARD_GRAVITY_MPS2
 from enm2d_ros.core.criteria.config import CriteriaConfig
 from enm2d_ros.core.criteria.filters import cfc_filter
 from enm2d_ros.core.criteria.hic import HicResult, head_resultant_g, hic_windows_checked
+from enm2d_ros.core.criteria.inputs import CriteriaInput, check_block
 from enm2d_ros.core.criteria.nic import (
     NicResult,
     nic_max,
@@ -174,48 +176,109 @@ def evaluate_criteria(inp, config=CriteriaConfig()):
     -------
     CriteriaReport
     """
-    thresholds = load_thresholds(config.thresholds_path)
-    t = inp.t_s
     channels = conditioned_channels(inp, config)
-    head_g = head_resultant_g(channels['head_ax_mps2'], channels['head_az_mps2'])
-    hic15, hic36 = hic_windows_checked(t, head_g,
-                                       (config.hic15_window_s, config.hic36_window_s))
-    fx, fz, my = channels['fx_sae_n'], channels['fz_sae_n'], channels['my_sae_nm']
-    nkm_values, nkm_case = nkm_series(fx, my, config.nkm_intercepts)
-    nkm = nkm_result(t, nkm_values, nkm_case)
-    nij_values, nij_case = nij_series(fz, my, config.nij_intercepts)
-    nij = nij_result(t, nij_values, nij_case)
-    nic, a_rel, v_rel, nic_values = _nic(inp, config, channels)
-    status = {
-        'hic15': thresholds.status('hic15', hic15.value),
-        'hic36': thresholds.status('hic36', hic36.value),
-        'nkm': thresholds.status('nkm', nkm.max_value),
-        'nic': thresholds.status('nic', None if nic is None else nic.value),
-        'nij': thresholds.status('nij', nij.max_value),
-    }
-    signals = CriteriaSignals(t, head_g, fx, fz, my, nkm_values, nkm_case, nij_values,
-                              nij_case, a_rel, v_rel, nic_values)
-    return CriteriaReport(hic15=hic15, hic36=hic36, nkm=nkm, nij=nij, nic=nic, status=status,
-                          config=config, signals=signals)
+    block = {name: values[np.newaxis] for name, values in channels.items()}
+    return _evaluate(inp.t_s, block, config, (config.nic_contact_time_s,))[0]
 
 
-def _nic(inp, config, channels):
-    if not inp.has_nic_accelerations:
-        return None, None, None, None
-    t = inp.t_s
-    a_rel = channels['t1_ax_mps2'] - channels['oc_ax_mps2']
+def evaluate_criteria_many(t_s, data, channels, config=CriteriaConfig(),
+                           nic_contact_times_s=None):
+    """Evaluate every criterion of several records on one time base (a sweep chunk's runs).
+
+    Equal, bit for bit, to ``evaluate_criteria`` of each record's CriteriaInput (tested):
+    the element-wise steps and the cumulative integrals run on all records at once (row by
+    row the same arithmetic), the window searches and peaks record by record. What a
+    record costs besides them (the checks, the calls) is paid once per block.
+
+    Parameters
+    ----------
+    t_s : array_like
+        Sample times, in s, shared by every record.
+    data : array_like
+        Samples, shape (records, samples, channels): ``simulate_many``'s BatchResult.data.
+    channels : sequence of str
+        Simulator column names of the last axis (BatchResult.channels): REQUIRED_COLUMNS
+        but time_s, OPTIONAL_COLUMNS when present; any other is ignored.
+    config : CriteriaConfig
+    nic_contact_times_s : sequence of float or None, optional
+        Each record's head-restraint contact time ending its NIC window (None: the
+        config's ``nic_contact_time_s``); default: the config's for every record.
+
+    Returns
+    -------
+    list of CriteriaReport
+        One per record, in order.
+
+    Raises
+    ------
+    InputDataError
+        A check of CriteriaInput fails for a record (the message names the record's row).
+    """
+    t, block = check_block(t_s, data, channels)
+    n_records = next(iter(block.values())).shape[0]
+    times = ([config.nic_contact_time_s] * n_records if nic_contact_times_s is None
+             else [config.nic_contact_time_s if c is None else c for c in nic_contact_times_s])
+    if len(times) != n_records:
+        raise InputDataError(f'nic_contact_times_s has {len(times)} values for {n_records} '
+                             'records')
+    if config.filter_enabled:   # the filters are designed per record: record by record
+        return [evaluate_criteria(CriteriaInput(t, **{f: x[m] for f, x in block.items()}),
+                                  replace(config, nic_contact_time_s=times[m]))
+                for m in range(n_records)]
+    return _evaluate(t, block, config, times)
+
+
+def _evaluate(t, block, config, nic_contact_times_s):
+    """Return the CriteriaReports of ``block`` (checked field -> (records, samples))."""
+    thresholds = load_thresholds(config.thresholds_path)
+    head_g = head_resultant_g(block['head_ax_mps2'], block['head_az_mps2'])
+    cum_g = cumulative_trapezoid(head_g, t, axis=-1, initial=0.0)
+    nic_part = _nic_series(t, block, config)
+    windows_s = (config.hic15_window_s, config.hic36_window_s)
+    reports = []
+    for m, contact_time_s in enumerate(nic_contact_times_s):
+        hic15, hic36 = hic_windows_checked(t, head_g[m], windows_s, cum_g_s=cum_g[m])
+        fx, fz, my = block['fx_sae_n'][m], block['fz_sae_n'][m], block['my_sae_nm'][m]
+        nkm_values, nkm_case = nkm_series(fx, my, config.nkm_intercepts)
+        nkm = nkm_result(t, nkm_values, nkm_case)
+        nij_values, nij_case = nij_series(fz, my, config.nij_intercepts)
+        nij = nij_result(t, nij_values, nij_case)
+        if nic_part is None:
+            nic, a_rel, v_rel, nic_values = None, None, None, None
+        else:
+            a_rel, v_rel, nic_values = (series[m] for series in nic_part)
+            nic = nic_max(t, nic_values, window_s=config.nic_window_s,
+                          contact_time_s=contact_time_s,
+                          velocity_source=config.nic_velocity_source)
+        status = {
+            'hic15': thresholds.status('hic15', hic15.value),
+            'hic36': thresholds.status('hic36', hic36.value),
+            'nkm': thresholds.status('nkm', nkm.max_value),
+            'nic': thresholds.status('nic', None if nic is None else nic.value),
+            'nij': thresholds.status('nij', nij.max_value),
+        }
+        signals = CriteriaSignals(t, head_g[m], fx, fz, my, nkm_values, nkm_case, nij_values,
+                                  nij_case, a_rel, v_rel, nic_values)
+        reports.append(CriteriaReport(
+            hic15=hic15, hic36=hic36, nkm=nkm, nij=nij, nic=nic, status=status,
+            config=config if contact_time_s == config.nic_contact_time_s
+            else replace(config, nic_contact_time_s=contact_time_s), signals=signals))
+    return reports
+
+
+def _nic_series(t, block, config):
+    """NIC's (a_rel, v_rel, NIC) of every record, or None without T1/OC accelerations."""
+    if 't1_ax_mps2' not in block:
+        return None
+    a_rel = block['t1_ax_mps2'] - block['oc_ax_mps2']
     if config.nic_velocity_source == 'given':
-        if not inp.has_nic_velocities:
+        if 't1_vx_mps' not in block:
             raise InputDataError('nic_velocity_source is "given" but the input has no '
                                  't1_vx_mps / oc_vx_mps columns')
-        v_rel = channels['t1_vx_mps'] - channels['oc_vx_mps']
+        v_rel = block['t1_vx_mps'] - block['oc_vx_mps']
     else:
         v_rel = relative_velocity_mps(t, a_rel)
-    values = nic_series(a_rel, v_rel)
-    result = nic_max(t, values, window_s=config.nic_window_s,
-                     contact_time_s=config.nic_contact_time_s,
-                     velocity_source=config.nic_velocity_source)
-    return result, a_rel, v_rel, values
+    return a_rel, v_rel, nic_series(a_rel, v_rel)
 
 
 FILTER_GROUP_OF_CHANNEL = {

@@ -133,18 +133,21 @@ def hic_windows(t_s, accel_g, windows_s):
     return hic_windows_checked(t, a, windows_s)
 
 
-def hic_windows_checked(t_s, accel_g, windows_s):
+def hic_windows_checked(t_s, accel_g, windows_s, cum_g_s=None):
     """:func:`hic_windows` of a time base and samples already checked, with ``accel_g >= 0``.
 
     For callers that checked them already (``evaluate_criteria``: a CriteriaInput's time
     base, and a resultant, which is >= 0 by construction); the windows and the record's span
-    are still checked.
+    are still checked. ``cum_g_s``: the cumulative trapezoid of ``accel_g`` when the caller
+    has it (``cumulative_trapezoid(accel_g, t_s, initial=0.0)``, computed otherwise).
     """
     windows = _check_windows(windows_s)
     for w in windows:
         check_duration(t_s, w, f'the {w * 1e3:g} ms HIC window')
+    if cum_g_s is None:
+        cum_g_s = cumulative_trapezoid(accel_g, t_s, initial=0.0)
     scanner = HicScanner(windows)
-    scanner.scan_all(t_s, cumulative_trapezoid(accel_g, t_s, initial=0.0), accel_g)
+    scanner.scan_all(t_s, cum_g_s, accel_g)
     return scanner.results(t_s)
 
 

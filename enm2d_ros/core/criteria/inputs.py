@@ -157,6 +157,67 @@ class CriteriaInput:
         return cls.from_columns(columns)
 
 
+def check_block(t_s, data, channels):
+    """Return the time base and field -> (records, samples) views of a block of records.
+
+    The checks of :class:`CriteriaInput`, once for a block of records on one time base (a
+    sweep chunk's runs, laid out as ``simulate_many``'s BatchResult): the required columns,
+    both or neither of a pair, every channel used finite, the contact flags 0.0 or 1.0.
+
+    Parameters
+    ----------
+    t_s : array_like
+        Sample times, in s.
+    data : array_like
+        Samples, shape (records, samples, channels).
+    channels : sequence of str
+        Simulator column names of ``data``'s last axis: REQUIRED_COLUMNS but time_s, and
+        OPTIONAL_COLUMNS when present; any other is ignored.
+
+    Returns
+    -------
+    t_s : ndarray
+    block : dict
+        CriteriaInput field name -> (records, samples) view of ``data``, for each column.
+
+    Raises
+    ------
+    InputDataError
+        Naming the column, the record (its row) and the sample.
+    """
+    t = check_time_base(t_s, _label('t_s'))
+    x = np.asarray(data, dtype=float)
+    if x.ndim != 3 or x.shape[0] == 0 or x.shape[1:] != (t.size, len(channels)):
+        raise InputDataError(f'the records must have shape (records >= 1, {t.size} samples, '
+                             f'{len(channels)} channels), got {x.shape}')
+    missing = [c for c in REQUIRED_COLUMNS[1:] if c not in channels]
+    if missing:
+        raise InputDataError(f'missing column(s): {", ".join(missing)}; the criteria need '
+                             f'{", ".join(REQUIRED_COLUMNS[1:])}')
+    index = {name: c for c, name in enumerate(channels)}
+    block = {field: x[:, :, index[column]] for field, column in COLUMN_OF_FIELD.items()
+             if field != 't_s' and column in index}
+    if not np.isfinite(x).all():     # the common case first; else find one the criteria use
+        for field, values in block.items():
+            bad = ~np.isfinite(values)
+            if bad.any():
+                m, i = (int(k) for k in np.argwhere(bad)[0])
+                raise InputDataError(f'record {m}: channel {_label(field)} has a non-finite '
+                                     f'value ({values[m, i]}) at sample {i} (t = {t[i]:.9g} s)')
+    for first, second in OPTIONAL_PAIRS:
+        if (first in block) != (second in block):
+            given, missing_field = (first, second) if second not in block else (second, first)
+            raise InputDataError(f'channel {_label(given)} is given without '
+                                 f'{_label(missing_field)}: give both or neither')
+    flags = block.get('contact_active')
+    if flags is not None and not ((flags == 0.0) | (flags == 1.0)).all():
+        m, i = (int(k) for k in np.argwhere((flags != 0.0) & (flags != 1.0))[0])
+        raise InputDataError(f'record {m}: channel {_label("contact_active")}: sample {i} '
+                             f'(t = {t[i]:.9g} s) is {float(flags[m, i])!r}; a contact flag '
+                             'is 1.0 (in contact) or 0.0')
+    return t, block
+
+
 def _label(field_name):
     column = COLUMN_OF_FIELD[field_name]
     if column == field_name:
