@@ -345,3 +345,11 @@ def test_one_contact_time_per_record_is_needed():
     with pytest.raises(InputDataError, match='nic_contact_times_s has 3 values for 2 records'):
         evaluate_criteria_many(records[0]['time_s'], *_block(records),
                                nic_contact_times_s=[None] * 3)
+
+
+def test_a_resultant_that_overflows_is_rejected(record):
+    columns = dict(record, head_cg_ax_mps2=np.full_like(record['time_s'], 1.5e308),
+                   head_cg_az_mps2=np.full_like(record['time_s'], 1.5e308))
+    with np.errstate(over='ignore'), pytest.raises(
+            InputDataError, match='resultant head acceleration overflows at sample 0'):
+        evaluate_criteria(CriteriaInput.from_columns(columns))

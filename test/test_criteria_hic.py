@@ -1,7 +1,10 @@
 """HIC against closed forms and an independent brute-force search over all sample pairs."""
 
+import math
+
 import numpy as np
 import pytest
+from scipy.integrate import cumulative_trapezoid
 from scipy.optimize import brentq
 
 from enm2d_ros.core.conventions import STANDARD_GRAVITY_MPS2
@@ -176,6 +179,48 @@ def test_peak_bound_skips_nothing_that_could_win(record):
         a = np.full_like(t, 3.0)      # every window of full length ties: the first one wins
     bounded = hic_windows(t, a, (0.015, 0.036))
     assert bounded == _unbounded(t, a, (0.015, 0.036))
+
+
+def _plain_search(t, a, windows_s):
+    """Every window, in the kernel's order and arithmetic, in plain Python: no screen at all.
+
+    Ends j ascending, starts i descending, a window replacing the best of each length only
+    when strictly larger; value = L * m * m * sqrt(m) with m = (C_j - C_i) / L.
+    """
+    c = cumulative_trapezoid(a, t, initial=0.0)
+    limits = [w * (1.0 + 1e-6) for w in windows_s]
+    best = [(-1.0, 0, 0) for _ in windows_s]
+    for j in range(1, t.size):
+        for i in range(j - 1, -1, -1):
+            length = float(t[j] - t[i])
+            if length > max(limits):
+                break
+            mean = float(c[j] - c[i]) / length
+            value = length * mean * mean * math.sqrt(mean)
+            for k, limit in enumerate(limits):
+                if length <= limit and value > best[k][0]:
+                    best[k] = (value, i, j)
+    return [(value, float(t[i]), float(t[j])) for value, i, j in best]
+
+
+@pytest.mark.parametrize('record', ['peak', 'flat', 'zeros', 'spike', 'plateau',
+                                    'non_uniform'])
+def test_pruned_search_equals_a_plain_search_of_every_window(record):
+    """Floors, end bound and block screen against no pruning at all: values and windows."""
+    rng = np.random.default_rng(5)
+    t = np.arange(501) * 1e-4
+    if record == 'non_uniform':
+        t = np.concatenate(([0.0], np.cumsum(rng.uniform(0.5e-4, 1.5e-4, size=500))))
+    a = {
+        'peak': lambda: 8.0 * np.exp(-((t - 0.02) / 0.004) ** 2) + 0.3,
+        'flat': lambda: np.full_like(t, 3.0),          # ties: the first window in scan order
+        'zeros': lambda: np.zeros_like(t),
+        'spike': lambda: np.where(np.arange(t.size) == 240, 300.0, 0.5),
+        'plateau': lambda: 2.0 + 0.05 * rng.random(t.size),
+        'non_uniform': lambda: 4.0 * np.exp(-((t - 0.025) / 0.006) ** 2) + 0.1,
+    }[record]()
+    pruned = hic_windows(t, a, (0.015, 0.036))
+    assert [(r.value, r.t1_s, r.t2_s) for r in pruned] == _plain_search(t, a, (0.015, 0.036))
 
 
 def test_non_uniform_sampling_is_searched_exactly():

@@ -124,3 +124,11 @@ def test_nij_fmvss_intercepts_are_the_default():
 def test_nkm_rejects_mismatched_lengths():
     with pytest.raises(InputDataError, match='my_sae_nm has 10 samples but the time base has'):
         nkm(T, SHAPE, SHAPE[:10])
+
+
+def test_loads_of_unequal_length_are_rejected():
+    """The one-pass case kernel reads y[i] for every x[i]: unequal loads are refused first."""
+    from enm2d_ros.core.criteria.nkm import nkm_series
+    with pytest.raises(InputDataError, match=r'one value per sample each, got shapes \(5,\) '
+                                             r'and \(4,\)'):
+        nkm_series(np.ones(5), np.ones(4))

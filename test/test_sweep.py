@@ -292,6 +292,7 @@ from enm2d_ros.sweep.study import load_study
 
 def threads_after_a_chunk(study):
     run_chunk(SweepContext.from_study(study), 0, 0, make_design(study).rows(0, 1))
+    numba.njit(lambda x: x + 1)(1)     # a compilation after it (a kernel not in the cache)
     return numba.get_num_threads()
 
 
@@ -336,7 +337,6 @@ def test_local_cluster_settings_are_dask_settings():
 
     for key in LOCAL_CLUSTER_CONFIG:
         dask.config.get(key)      # KeyError for a key Dask does not have
-
 
 
 @pytest.mark.parametrize('changes, key, why', [

@@ -198,6 +198,8 @@ def test_a_run_whose_criteria_cannot_be_evaluated_fails_alone():
     assert 'channel fz_sae_n (column oc_fz_sae_n) has a non-finite value (inf) at sample 40' \
         in str(results[1])
     assert [results[0], results[2]] == [good[0], good[2]]
+    # runs 0 and 2 of the call without run 1 (its simulation failed): rows copied, not a slice
+    assert evaluate_outputs([outputs[0], outputs[2]], study.criteria) == [good[0], good[2]]
 
 
 def test_equal_seats_share_a_motion_key_and_other_seats_do_not():

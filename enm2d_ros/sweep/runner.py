@@ -3,11 +3,11 @@
 :func:`run_chunk` is the Dask task; it needs only its arguments (the
 :class:`SweepContext` carries the base model itself, not its file) and returns the chunk
 as the bytes of one Parquet file (and its count of failed runs). A run is exactly
-``simulate()`` followed by
-:func:`evaluate_channels` (``evaluate_criteria(CriteriaInput.from_result(result), config)``
-with the NIC window ended at the run's end of head-restraint contact when there is one, as
-the seat tests do): ``simulate_many`` runs the same compiled function per model, and the
-criteria see the same channels (tested).
+``simulate()`` followed by :func:`evaluate_channels` (``evaluate_criteria(
+CriteriaInput.from_result(result), config)`` with the NIC window ended at the run's end of
+head-restraint contact when there is one, as the seat tests do): ``simulate_many`` runs
+the same compiled function per model, and :func:`evaluate_outputs` evaluates a chunk's
+runs in blocks with the same result (tested).
 
 A run with an active head restraint (study key ``active_restraint``) is a closed loop: its
 T1 motion sampled at the output times (``loop.output_samples``) goes through
@@ -224,8 +224,9 @@ def evaluate_outputs(outputs, config):
 
     The runs of one simulate_many call are evaluated in blocks of CRITERIA_BLOCK_RUNS
     (``evaluate_criteria_many``, equal to :func:`evaluate_run` of each, bit for bit: tested
-    against it); when a block fails a check, run by run, so that only the runs at fault
-    fail. A closed-loop run is a block of one.
+    against it); when a block raises (a check, or a criterion that cannot be evaluated for
+    one of its runs), run by run, so that only the runs at fault fail. A closed-loop run is
+    a block of one.
     """
     results = [None] * len(outputs)
     groups = {}
@@ -307,19 +308,31 @@ def rows_table(rows, chunk, factors):
     return pa.Table.from_arrays(columns, schema=schema)
 
 
+_numba_share = []
+"""The numba threads of this process's tasks, once read (empty: not read yet; 0: none given)."""
+
+
 def apply_numba_threads():
     """Run this thread's numba kernels on ``NUMBA_NUM_THREADS`` of the environment (if set).
 
-    numba reads the variable once, on import; a LocalCluster worker gets it from its Nanny
-    after that import (a spawned worker re-imports the driver's main module first, and
-    ``enm2d`` imports numba), so numba had launched its default, the cores: 2 threads per
-    worker on 2 cores, 4 busy threads on 2 cores. ``numba.set_num_threads`` (per thread,
-    at most the threads launched) applies it; where numba read it on import, as on a
+    numba reads the variable on import; a LocalCluster worker gets it from its Nanny after
+    that import (a spawned worker re-imports the driver's main module first, and ``enm2d``
+    imports numba), so numba had taken its default, the cores: 2 threads per worker on 2
+    cores, 4 busy threads on 2 cores. ``numba.set_num_threads`` (per thread, at most
+    ``numba.config.NUMBA_NUM_THREADS``) applies it. numba reads the variable again at each
+    compilation and refuses a value other than the one it started its threads with (a
+    kernel compiled in a worker failed so), so the first call puts that value back in the
+    environment and keeps the share here. Where numba read the share on import, as on a
     ``dask worker`` started with it, this changes nothing.
     """
-    wanted = os.environ.get('NUMBA_NUM_THREADS', '')
-    if wanted.isdigit() and int(wanted) > 0:
-        numba.set_num_threads(min(int(wanted), numba.config.NUMBA_NUM_THREADS))
+    if not _numba_share:
+        wanted = os.environ.get('NUMBA_NUM_THREADS', '')
+        share = int(wanted) if wanted.isdigit() else 0
+        _numba_share.append(min(share, numba.config.NUMBA_NUM_THREADS))
+        if share:
+            os.environ['NUMBA_NUM_THREADS'] = str(numba.config.NUMBA_NUM_THREADS)
+    if _numba_share[0] > 0:
+        numba.set_num_threads(_numba_share[0])
 
 
 def run_chunk(context, chunk, start, values):

@@ -207,7 +207,8 @@ def evaluate_criteria_many(t_s, data, channels, config=CriteriaConfig(),
     Returns
     -------
     list of CriteriaReport
-        One per record, in order.
+        One per record, in order. Their signals are rows of block-wide arrays (views of
+        ``data`` among them): a report kept keeps the block's memory.
 
     Raises
     ------
@@ -232,6 +233,10 @@ def _evaluate(t, block, config, nic_contact_times_s):
     """Return the CriteriaReports of ``block`` (checked field -> (records, samples))."""
     thresholds = load_thresholds(config.thresholds_path)
     head_g = head_resultant_g(block['head_ax_mps2'], block['head_az_mps2'])
+    if not np.isfinite(head_g).all():     # finite components near 1e308 overflow in hypot
+        m, i = (int(k) for k in np.argwhere(~np.isfinite(head_g))[0])
+        raise InputDataError(f'record {m}: the resultant head acceleration overflows at sample '
+                             f'{i} (t = {t[i]:.9g} s)')
     cum_g = cumulative_trapezoid(head_g, t, axis=-1, initial=0.0)
     nic_part = _nic_series(t, block, config)
     windows_s = (config.hic15_window_s, config.hic36_window_s)

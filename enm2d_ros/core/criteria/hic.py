@@ -24,11 +24,14 @@ Ties
     streaming forms share the kernel and so return the same window.
 
 Cost
-    O(N * W / step): one numba loop, all windows of all lengths in one pass. A window is
-    evaluated in full (division, square root) only when a multiply-only screen says that it
-    may beat the best so far (see ``_SCREEN_FACTOR``); the screen never skips a winner. The
-    offline search also skips every end whose windows are bounded below the best by their
-    peak sample (``_PEAK_BOUND_FACTOR``); that never skips a winner either.
+    O(N * W / step) at worst: one numba loop, all windows of all lengths in one pass. A
+    window is evaluated in full (division, square root) only when a multiply-only screen
+    says that it may beat the best so far (see ``_SCREEN_FACTOR``), and 16 starts are
+    screened at once first (``_BLOCK``); neither skips a winner. The offline search also
+    starts from a floor per window length (``_full_window_floors``) and skips every end
+    whose windows are bounded below the best or the floor by their peak sample and their
+    integral (``_PEAK_BOUND_FACTOR``); that never skips a winner either. The streaming
+    search (``scan_last``) uses the screens, not the floors or the end bound.
 """
 
 from dataclasses import dataclass

@@ -12,7 +12,7 @@ import numba
 import numpy as np
 
 from enm2d_ros.core.criteria.validation import check_channel, check_time_base
-from enm2d_ros.core.errors import ParameterError
+from enm2d_ros.core.errors import InputDataError, ParameterError
 
 QUADRANTS = ((True, True), (True, False), (False, True), (False, False))
 """Quadrant order used throughout: (x >= 0, y >= 0), (x >= 0, y < 0), (x < 0, y >= 0),
@@ -66,9 +66,12 @@ def quadrant_series(x, y, x_pos, x_neg, y_pos, y_neg):
     quadrant : ndarray of int
         Index into QUADRANTS.
     """
-    return _quadrant_series(np.ascontiguousarray(x, dtype=float),
-                            np.ascontiguousarray(y, dtype=float),
-                            float(x_pos), float(x_neg), float(y_pos), float(y_neg))
+    x = np.ascontiguousarray(x, dtype=float)
+    y = np.ascontiguousarray(y, dtype=float)
+    if x.ndim != 1 or x.shape != y.shape:       # the kernel reads y[i] for every x[i]
+        raise InputDataError(f'the two loads need one value per sample each, got shapes '
+                             f'{x.shape} and {y.shape}')
+    return _quadrant_series(x, y, float(x_pos), float(x_neg), float(y_pos), float(y_neg))
 
 
 def quadrant_value(x, y, x_pos, x_neg, y_pos, y_neg):

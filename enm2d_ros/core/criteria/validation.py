@@ -130,8 +130,7 @@ def _check_finite(x, name, t_s):
     if np.isfinite(x).all():      # the common case first: half the cost of locating a bad one
         return
     bad = ~np.isfinite(x)
-    if np.any(bad):
-        i = int(np.argmax(bad))
-        raise InputDataError(
-            f'channel {name} has a non-finite value ({x[i]}) at {_at(t_s, i)}; '
-            f'{int(bad.sum())} non-finite sample(s) in all')
+    i = int(np.argmax(bad))
+    raise InputDataError(
+        f'channel {name} has a non-finite value ({x[i]}) at {_at(t_s, i)}; '
+        f'{int(bad.sum())} non-finite sample(s) in all')
