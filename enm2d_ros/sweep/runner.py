@@ -82,18 +82,22 @@ class SweepContext:
 class RunOutput:
     """The simulated channels of one run (CRITERIA_CHANNELS) and its status.
 
-    ``data`` is (samples, channels); a run of a ``simulate_many`` call is row ``index`` of
-    the call's (runs, samples, channels) ``batch`` (None for a run of its own), so that the
-    runs of a chunk reach the criteria as one block without a copy.
+    The run is row ``index`` of ``batch`` (runs, samples, channels): its ``simulate_many``
+    call's output, so that the runs of a chunk reach the criteria as one block without a
+    copy, or a block of its own (a closed loop). None when the run failed.
     """
 
-    t_s: np.ndarray
-    data: np.ndarray
+    t_s: np.ndarray | None
+    batch: np.ndarray | None
+    index: int
     ok: bool
     reason: str
     failure_time_s: float
-    batch: np.ndarray | None = None
-    index: int = 0
+
+    @property
+    def data(self):
+        """Return the run's channels, (samples, channels)."""
+        return self.batch[self.index]
 
 
 def _failure_reason(message):
@@ -112,9 +116,8 @@ def simulate_cases(cases, motions, context):
     batch = simulate_many([case.model for case in cases], list(motions),
                           context.duration_s, context.output_s, dt_s=context.dt_s,
                           channels=CRITERIA_CHANNELS, on_failure='nan')
-    return [RunOutput(batch.t_s, batch.data[j], bool(batch.ok[j]),
-                      _failure_reason(batch.messages[j]), float(batch.failure_time_s[j]),
-                      batch.data, j)
+    return [RunOutput(batch.t_s, batch.data, j, bool(batch.ok[j]),
+                      _failure_reason(batch.messages[j]), float(batch.failure_time_s[j]))
             for j in range(len(cases))]
 
 
@@ -131,9 +134,10 @@ def simulate_closed_loop_case(case, motion, context):
                                       ActiveHeadRestraint(case.active_restraint),
                                       dt_max_s=context.dt_s).result
     except Enm2dError as error:
-        return RunOutput(None, None, False, str(error), getattr(error, 'time_s', None))
+        return RunOutput(None, None, 0, False, str(error), getattr(error, 'time_s', None))
     columns = [result.channels.index(name) for name in CRITERIA_CHANNELS]
-    return RunOutput(result.t_s, result.data[:, columns], True, '', float('nan'))
+    return RunOutput(result.t_s, result.data[np.newaxis, :, columns], 0, True, '',
+                     float('nan'))
 
 
 def evaluate_channels(t_s, channels, config):
@@ -231,8 +235,7 @@ def evaluate_outputs(outputs, config):
     results = [None] * len(outputs)
     groups = {}
     for k, output in enumerate(outputs):
-        key = id(output) if output.batch is None else id(output.batch)
-        groups.setdefault(key, []).append(k)
+        groups.setdefault(id(output.batch), []).append(k)
     blocks = [members[b:b + CRITERIA_BLOCK_RUNS] for members in groups.values()
               for b in range(0, len(members), CRITERIA_BLOCK_RUNS)]
     for members in blocks:
@@ -258,15 +261,11 @@ channels' strided passes no longer stay in cache) and 0.70 ms run by run."""
 
 def _evaluate_block(outputs, config):
     """Return the rows (CONTACT_KEYS, REPORT_KEYS) of finished runs on one time base."""
-    t_s = outputs[0].t_s
-    batch = outputs[0].batch
-    if batch is None:
-        runs = outputs[0].data[np.newaxis]
-    else:      # rows of one simulate_many call: a copy only when some of its runs failed
-        index = [output.index for output in outputs]
-        first = index[0]
-        runs = (batch[first:first + len(index)] if index == list(range(first, first + len(index)))
-                else batch[index])
+    t_s, batch = outputs[0].t_s, outputs[0].batch
+    index = [output.index for output in outputs]      # a copy only where runs failed
+    first = index[0]
+    runs = (batch[first:first + len(index)] if index == list(range(first, first + len(index)))
+            else batch[index])
     flags = (runs[:, :, CRITERIA_CHANNELS.index('contact_active')]
              if 'contact_active' in CRITERIA_CHANNELS else None)
     force = runs[:, :, CRITERIA_CHANNELS.index('contact_fn_n')]
