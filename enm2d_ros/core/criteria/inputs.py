@@ -101,20 +101,9 @@ class CriteriaInput:
                     raise InputDataError(f'channel {_label(f.name)} is required')
                 continue
             object.__setattr__(self, f.name, check_channel(value, _label(f.name), t))
-        for first, second in OPTIONAL_PAIRS:
-            if (getattr(self, first) is None) != (getattr(self, second) is None):
-                given, missing = (first, second) if getattr(self, second) is None else (
-                    second, first)
-                raise InputDataError(f'channel {_label(given)} is given without '
-                                     f'{_label(missing)}: give both or neither')
+        _check_pairs({f.name for f in fields(self) if getattr(self, f.name) is not None})
         if self.contact_active is not None:
-            flags = self.contact_active
-            bad = np.flatnonzero((flags != 0.0) & (flags != 1.0))
-            if bad.size:
-                i = int(bad[0])
-                raise InputDataError(
-                    f'channel {_label("contact_active")}: sample {i} (t = {t[i]:.9g} s) is '
-                    f'{flags[i]!r}; a contact flag is 1.0 (in contact) or 0.0')
+            _check_contact_flags(self.contact_active, t)
 
     @property
     def has_nic_accelerations(self):
@@ -204,18 +193,32 @@ def check_block(t_s, data, channels):
                 m, i = (int(k) for k in np.argwhere(bad)[0])
                 raise InputDataError(f'record {m}: channel {_label(field)} has a non-finite '
                                      f'value ({values[m, i]}) at sample {i} (t = {t[i]:.9g} s)')
-    for first, second in OPTIONAL_PAIRS:
-        if (first in block) != (second in block):
-            given, missing_field = (first, second) if second not in block else (second, first)
-            raise InputDataError(f'channel {_label(given)} is given without '
-                                 f'{_label(missing_field)}: give both or neither')
-    flags = block.get('contact_active')
-    if flags is not None and not ((flags == 0.0) | (flags == 1.0)).all():
-        m, i = (int(k) for k in np.argwhere((flags != 0.0) & (flags != 1.0))[0])
-        raise InputDataError(f'record {m}: channel {_label("contact_active")}: sample {i} '
-                             f'(t = {t[i]:.9g} s) is {float(flags[m, i])!r}; a contact flag '
-                             'is 1.0 (in contact) or 0.0')
+    _check_pairs(block)
+    if 'contact_active' in block:
+        _check_contact_flags(block['contact_active'], t)
     return t, block
+
+
+def _check_pairs(present):
+    """Raise unless ``present`` (field names) holds both or neither field of each pair."""
+    for first, second in OPTIONAL_PAIRS:
+        if (first in present) != (second in present):
+            given, missing = (first, second) if second not in present else (second, first)
+            raise InputDataError(f'channel {_label(given)} is given without '
+                                 f'{_label(missing)}: give both or neither')
+
+
+def _check_contact_flags(flags, t_s):
+    """Raise unless every flag (one record's, or (records, samples)) is 0.0 or 1.0."""
+    bad = (flags != 0.0) & (flags != 1.0)
+    if not bad.any():
+        return
+    where = tuple(int(k) for k in np.argwhere(bad)[0])
+    record = f'record {where[0]}: ' if len(where) == 2 else ''
+    i = where[-1]
+    raise InputDataError(f'{record}channel {_label("contact_active")}: sample {i} '
+                         f'(t = {t_s[i]:.9g} s) is {float(flags[where])!r}; a contact flag '
+                         'is 1.0 (in contact) or 0.0')
 
 
 def _label(field_name):
