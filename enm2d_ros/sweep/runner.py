@@ -121,16 +121,21 @@ def simulate_cases(cases, motions, context):
             for j in range(len(cases))]
 
 
-def simulate_closed_loop_case(case, motion, context):
+def simulate_closed_loop_case(case, motion, context, samples_of=None):
     """Simulate a case with an active head restraint in the loop; return its RunOutput.
 
     ``simulate_closed_loop(case.model, output_samples(motion, ...),
     ActiveHeadRestraint(case.active_restraint))``: the loop steps from output sample to
     output sample, the law called at each (core/loop.py), its rows the output rows.
+    ``samples_of``: a dict keeping each motion's samples (``id(motion)``) for the chunk's
+    other runs on it (1.2 ms a motion of 200 ms at 0.1 ms output).
     """
+    samples_of = {} if samples_of is None else samples_of
     try:
-        samples = output_samples(motion, context.duration_s, context.output_s)
-        result = simulate_closed_loop(case.model, samples,
+        if id(motion) not in samples_of:
+            samples_of[id(motion)] = output_samples(motion, context.duration_s,
+                                                    context.output_s)
+        result = simulate_closed_loop(case.model, samples_of[id(motion)],
                                       ActiveHeadRestraint(case.active_restraint),
                                       dt_max_s=context.dt_s).result
     except Enm2dError as error:
@@ -171,9 +176,10 @@ def _simulate(cases, motions, context):
         for j, output in zip(batch, simulate_cases([cases[j] for j in batch],
                                                    [motions[j] for j in batch], context)):
             outputs[j] = output
+    samples_of = {}     # the motions outlive it: ids stay unique
     for j, case in enumerate(cases):
         if case.active_restraint is not None:
-            outputs[j] = simulate_closed_loop_case(case, motions[j], context)
+            outputs[j] = simulate_closed_loop_case(case, motions[j], context, samples_of)
     return outputs
 
 
