@@ -9,9 +9,8 @@ from enm2d_ros.core.errors import ParameterError
 from enm2d_ros.core.parameters import SPRING_ANGLE_UNIT_CHOICES, load_model
 from enm2d_ros.core.pulses import make_pulse, parse_pulse_spec
 from enm2d_ros.core.restraint import load_restraint
-from enm2d_ros.core.seat.motion import SeatT1Motion, describe_peaks
+from enm2d_ros.core.seat.motion import describe_peaks, pulse_t1_motion
 from enm2d_ros.core.simulate import DEFAULT_DT_S, simulate, summary_line
-from enm2d_ros.core.t1_motion import SeatRideMotion
 
 HELP = 'simulate an ENM-2D model under a sled pulse; write a CSV and print peak values'
 
@@ -92,10 +91,7 @@ def load_restraint_args(args):
 
 def make_motion(spec, seat=None, t_end_s=None):
     """T1 motion for a pulse spec: the rigid ride, or the seat model ``seat`` to ``t_end_s``."""
-    pulse = make_pulse(parse_pulse_spec(spec))
-    if seat is None:
-        return SeatRideMotion(pulse)
-    return SeatT1Motion(seat, pulse, t_end_s)
+    return pulse_t1_motion(make_pulse(parse_pulse_spec(spec)), seat, t_end_s)
 
 
 def run(args):

@@ -31,8 +31,8 @@ from enm2d_ros.bags import topics
 from enm2d_ros.core.conventions import NS_PER_S
 from enm2d_ros.core.errors import Enm2dError, ParameterError
 from enm2d_ros.core.pulses import make_pulse, parse_pulse_spec
-from enm2d_ros.core.seat.motion import SeatT1Motion
-from enm2d_ros.core.t1_motion import SampledT1Motion, SeatRideMotion, TabulatedT1Motion
+from enm2d_ros.core.seat.motion import pulse_t1_motion
+from enm2d_ros.core.t1_motion import SampledT1Motion, TabulatedT1Motion
 from enm2d_ros.nodes import conversions, loop_protocol, qos
 from enm2d_ros.nodes.params import ParamSpec, current, declare_parameters
 from enm2d_ros.nodes.run_protocol import RunAnnouncement
@@ -128,11 +128,10 @@ def _check_combination(values):
 
 def build_motion(values):
     """Return the T1Motion the parameters describe (raises an Enm2dError if they are bad)."""
-    if values['source'] == 'pulse':
-        return SeatRideMotion(make_pulse(parse_pulse_spec(values['pulse'])))
-    if values['source'] == 'seat_model':
-        return SeatT1Motion(values['seat_model'], make_pulse(parse_pulse_spec(values['pulse'])),
-                            values['start_time_s'] + values['duration_s'])
+    if values['source'] in ('pulse', 'seat_model'):
+        return pulse_t1_motion(make_pulse(parse_pulse_spec(values['pulse'])),
+                               values['seat_model'] if values['source'] == 'seat_model' else None,
+                               values['start_time_s'] + values['duration_s'])
     if values['source'] == 't1_bag':
         # imported here: the bag readers (rosbags, mcap) cost every start 0.3 s of CPU
         from enm2d_ros.bags.convert import t1_samples_from_bag

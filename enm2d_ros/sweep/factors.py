@@ -31,8 +31,7 @@ from enm2d_ros.core.active_restraint import active_restraint_from_dict
 from enm2d_ros.core.errors import Enm2dError, ParameterError
 from enm2d_ros.core.parameters import Model, ModelOptions
 from enm2d_ros.core.pulses import make_pulse
-from enm2d_ros.core.seat import SeatT1Motion, seat_from_dict
-from enm2d_ros.core.t1_motion import SeatRideMotion
+from enm2d_ros.core.seat import pulse_t1_motion, seat_from_dict
 
 
 @dataclasses.dataclass(frozen=True)
@@ -80,13 +79,10 @@ class Case:
     def motion(self, t_end_s):
         """Return the T1 motion of this case up to ``t_end_s``, as ``enm2d simulate``.
 
-        Without a seat T1 rides the seat (``SeatRideMotion``); with one it is the seat
-        model's T1 (``SeatT1Motion``, what ``enm2d simulate --t1-model`` uses).
+        ``pulse_t1_motion``: without a seat T1 rides the sled (``SeatRideMotion``); with one
+        the seat model's T1 (``SeatT1Motion``), as ``enm2d simulate --t1-model``.
         """
-        pulse = make_pulse(self.pulse_spec)
-        if self.seat is None:
-            return SeatRideMotion(pulse)
-        return SeatT1Motion(self.seat, pulse, t_end_s)
+        return pulse_t1_motion(make_pulse(self.pulse_spec), self.seat, t_end_s)
 
 
 class PulseFactors:

@@ -8,8 +8,8 @@ docs/seat.md explains the mechanics, the choice of an uncoupled model and its er
 """
 
 from enm2d_ros.core.seat.config import SeatConfig, load_seat, seat_from_dict
-from enm2d_ros.core.seat.motion import SeatT1Motion, seat_t1_motion
+from enm2d_ros.core.seat.motion import SeatT1Motion, pulse_t1_motion, seat_t1_motion
 from enm2d_ros.core.seat.torso import TorsoSeatModel
 
 __all__ = ['SeatConfig', 'SeatT1Motion', 'TorsoSeatModel', 'load_seat', 'seat_from_dict',
-           'seat_t1_motion']
+           'pulse_t1_motion', 'seat_t1_motion']

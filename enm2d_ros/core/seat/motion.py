@@ -25,7 +25,13 @@ from enm2d_ros.core.pulses import Pulse
 from enm2d_ros.core.seat import torso
 from enm2d_ros.core.seat.config import SeatConfig, load_seat
 from enm2d_ros.core.seat.torso import TorsoSeatModel
-from enm2d_ros.core.t1_motion import SampledT1Motion, T1Motion, T1Samples, sled_ride
+from enm2d_ros.core.t1_motion import (
+    SampledT1Motion,
+    SeatRideMotion,
+    T1Motion,
+    T1Samples,
+    sled_ride,
+)
 
 RK4_STEP_S = 10e-6
 """Largest RK4 step of the torso integration, s (h * omega ~ 5e-4 for the stiffest mode)."""
@@ -194,6 +200,18 @@ class SeatT1Motion(T1Motion):
                 't1_dz_max_mm': float(rel[:, 1].max() * MM_PER_M),
                 't1_dz_min_mm': float(rel[:, 1].min() * MM_PER_M),
                 'contact_force_max_n': float(self.history.contact_force_n.max())}
+
+
+def pulse_t1_motion(pulse, seat=None, t_end_s=None):
+    """Return T1's motion under a sled pulse: the rigid ride, or the seat model to ``t_end_s``.
+
+    The one choice ``enm2d simulate [--t1-model]``, the pulse generator (``source: pulse`` /
+    ``seat_model``) and a sweep's runs (``seat:``) make: without ``seat`` T1 rides the sled
+    (``SeatRideMotion``), with one (a seat file path or SeatConfig) it is the seat model's T1.
+    """
+    if seat is None:
+        return SeatRideMotion(pulse)
+    return SeatT1Motion(seat, pulse, t_end_s)
 
 
 def seat_t1_motion(seat, pulse, t_end_s, **kwargs):
