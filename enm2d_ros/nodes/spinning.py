@@ -42,13 +42,13 @@ def make_executor():
     raise Enm2dError(f'ENM2D_EXECUTOR={choice!r}: expected one of {", ".join(EXECUTORS)}')
 
 
-def spin_node(node, step=None, executor=None):
-    """Spin ``node`` until it is done or the context ends.
+def spin_node(node, executor, step=None):
+    """Spin ``node`` on ``executor`` until it is done or the context ends.
 
-    ``executor``: the one to use (default :func:`make_executor`'s); ``step``: the node's
-    ``step()``, called between spins, returns the spin timeout in s (default 0.05 s).
+    ``step``: the node's ``step()``, called between spins, returns the spin timeout in s
+    (default 0.05 s). The caller shuts the executor down (``run_node``: under the teardown
+    guard, since the EventsExecutor's shutdown is C++ code a hang there would not leave).
     """
-    executor = make_executor() if executor is None else executor
     executor.add_node(node)
     try:
         while rclpy.ok() and not getattr(node, 'done', False):
@@ -56,7 +56,6 @@ def spin_node(node, step=None, executor=None):
             executor.spin_once(timeout_sec=timeout)
     finally:
         executor.remove_node(node)
-        executor.shutdown()
 
 
 TEARDOWN_GRACE_S = 5.0
@@ -117,14 +116,15 @@ def run_node(node_class, args=None, stepper_name=None, *, executor_class=None, f
 
     previous = {sig: signal.signal(sig, on_signal) for sig in STOP_SIGNALS}
     node = None
+    executor = None
     status = 0
     try:
         node = node_class()
         state['node'] = node
         if state['signal'] is not None:
             node.done = True
-        spin_node(node, getattr(node, stepper_name) if stepper_name else None,
-                  None if executor_class is None else executor_class())
+        executor = make_executor() if executor_class is None else executor_class()
+        spin_node(node, executor, getattr(node, stepper_name) if stepper_name else None)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Enm2dError as error:
@@ -139,6 +139,8 @@ def run_node(node_class, args=None, stepper_name=None, *, executor_class=None, f
             # the process: a node was seen at 100 % CPU for 10 min after its run had ended
             # and its report was written, deaf to SIGINT and SIGTERM (stuck in C code).
             end_process_after(status)
+            if executor is not None:
+                executor.shutdown()
             if node is not None:
                 node.destroy_node()
         finally:
