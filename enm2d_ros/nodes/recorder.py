@@ -436,9 +436,11 @@ class Recorder(StatusNotes, Node):
                 self._handled(run.pending.popleft())
 
     def _ready(self):
-        """RunConsumer's ready: True once everything of the run can be recorded whole."""
-        if self.run is not None and not self.run.ready:
-            self._check_ready()
+        """RunConsumer's ready: True once everything of the run can be recorded whole.
+
+        A predicate: readiness is checked by ``_tick``, ``_discover`` and ``_on_progress``
+        (checking it here too scanned the graph twice per 50 ms and sent 'ready' twice).
+        """
         return self.run is not None and self.run.ready
 
     def _check_ready(self):
@@ -520,7 +522,8 @@ class Recorder(StatusNotes, Node):
         run = self.run
         if run is None:
             return
-        self._ready()
+        if not run.ready:
+            self._check_ready()
         if run.handled_wall is None or run.finished:
             return
         now = time.monotonic()
