@@ -64,7 +64,8 @@ _NUMBERS = {
 }
 _OPTIONAL = {'rotation_deg': 0.0, 'profile': 'cycloidal'}
 _KEYS = ('name', 'source', 'profile', 'sources') + tuple(_NUMBERS)
-_VALUE_KEYS = tuple(_NUMBERS) + ('profile',)
+VALUE_KEYS = tuple(_NUMBERS) + ('profile',)
+"""Keys of the file that carry the law's values (a sweep varies these: ``profile`` by level)."""
 
 
 @dataclass(frozen=True)
@@ -150,8 +151,8 @@ def active_restraint_from_dict(raw, where='active restraint'):
                 for k, v in sources.items()):
             raise ParameterError('sources: expected a mapping of key -> non-empty text')
         for key in sources:
-            _check(f'sources.{key}', key in _VALUE_KEYS, 'not a value key of the law', key)
-        for key in _VALUE_KEYS:
+            _check(f'sources.{key}', key in VALUE_KEYS, 'not a value key of the law', key)
+        for key in VALUE_KEYS:
             if key not in sources:
                 raise ParameterError(f"sources.{key}: missing (every value names its source, "
                                      "or says 'illustrative')")

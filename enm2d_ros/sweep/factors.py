@@ -27,7 +27,7 @@ import copy
 import dataclasses
 import numbers
 
-from enm2d_ros.core.active_restraint import active_restraint_from_dict
+from enm2d_ros.core.active_restraint import VALUE_KEYS, active_restraint_from_dict
 from enm2d_ros.core.errors import Enm2dError, ParameterError
 from enm2d_ros.core.parameters import Model, ModelOptions
 from enm2d_ros.core.pulses import make_pulse
@@ -166,8 +166,7 @@ class RestraintFactors:
 _TEXT_KEYS = ('name', 'source', 'law', 'attachment', 'sources')
 """Restraint file keys that are not numbers (a study varies numbers only)."""
 
-ACTIVE_RESTRAINT_KEYS = ('trigger_accel_mps2', 'hold_ms', 'delay_ms', 'travel_ms',
-                         'stroke_forward_mm', 'stroke_up_mm', 'rotation_deg', 'profile')
+ACTIVE_RESTRAINT_KEYS = VALUE_KEYS
 """Keys of an active restraint file a study can vary (``profile``: levels of its names)."""
 
 
